@@ -1,0 +1,54 @@
+cmake_minimum_required(VERSION 3.16)
+project(reflo VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+# Public headers of every module.
+include_directories(${CMAKE_SOURCE_DIR}/include)
+
+option(REFLO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(REFLO_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(REFLO_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+# The reference material (real SORLA files) lives beside the checkout.
+set(REFLO_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "shared/ folder with reference data")
+
+add_compile_options(-Wall -Wextra)
+if(REFLO_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+
+# Module libraries. Each folder owns its own CMakeLists.txt:
+#   core   - extraction, matching, motion, solver, localizer (Eigen only, no I/O)
+#   config - Options <-> YAML (yaml-cpp)
+#   io     - file formats, atomic output
+#   eval   - pose / map / mount error statistics
+#   sim    - scan simulator and scenarios
+#   can    - SORLA CAN frames, sinks (SocketCAN, candump, memory)
+#   live   - R2000 driver, fake scanner, live pipeline
+#   refine - offline Ceres refinement (the only target that links Ceres)
+set(REFLO_MODULES core config io eval sim can live refine)
+foreach(m ${REFLO_MODULES})
+  if(EXISTS ${CMAKE_SOURCE_DIR}/src/${m}/CMakeLists.txt)
+    add_subdirectory(src/${m})
+  endif()
+endforeach()
+
+add_subdirectory(tools)
+
+if(REFLO_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(REFLO_BUILD_BENCHMARKS AND EXISTS ${CMAKE_SOURCE_DIR}/benchmarks/CMakeLists.txt)
+  add_subdirectory(benchmarks)
+endif()

@@ -1,0 +1,49 @@
+// Scan logs: the native format (interfaces.md section 2, read and write) and
+// the legacy SORLA format (section 3, read). Reading streams one scan at a
+// time so that memory does not grow with the length of the log.
+#ifndef REFLO_IO_SCAN_LOG_H_
+#define REFLO_IO_SCAN_LOG_H_
+
+#include <memory>
+#include <string>
+
+#include "reflo/common/status.h"
+#include "reflo/core/types.h"
+
+namespace reflo {
+
+enum class ScanFormat { kAuto, kReflo, kSorla };
+
+// Parses "auto", "reflo", "sorla".
+StatusOr<ScanFormat> ParseScanFormat(const std::string& text);
+
+struct ScanReaderOptions {
+  ScanFormat format = ScanFormat::kAuto;  // auto: chosen by the first line
+  double scan_rate_hz = 20.0;             // legacy logs only: revolutions per second
+  double legacy_start_stamp = 0.0;        // legacy logs only: stamp of the first revolution, s
+};
+
+class ScanReader {
+ public:
+  // Errors: missing file / directory / empty file (kNotFound or kInvalidInput).
+  static StatusOr<std::unique_ptr<ScanReader>> Open(const std::string& path,
+                                                    const ScanReaderOptions& options = {});
+  virtual ~ScanReader() = default;
+  // Fills *scan (reusing its buffers). Returns Ok, EndOfData at the end, or
+  // kInvalidInput with "FILE:LINE: problem".
+  virtual Status Next(Scan* scan) = 0;
+  virtual ScanFormat format() const = 0;
+};
+
+// Writes the native format, atomically (the file appears on Close()).
+class ScanWriter {
+ public:
+  static StatusOr<std::unique_ptr<ScanWriter>> Open(const std::string& path);
+  virtual ~ScanWriter() = default;
+  virtual Status Write(const Scan& scan) = 0;
+  virtual Status Close() = 0;  // commits the file
+};
+
+}  // namespace reflo
+
+#endif  // REFLO_IO_SCAN_LOG_H_
