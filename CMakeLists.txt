@@ -22,6 +22,8 @@ add_compile_options(-Wall -Wextra)
 if(REFLO_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # Lets tests that measure resident memory skip under ASan, whose quarantine grows it by design.
+  add_compile_definitions(REFLO_SANITIZE_BUILD=1)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

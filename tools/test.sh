@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# The README's test command: installs the dependencies, builds reflo twice
+# (Release, and AddressSanitizer + UndefinedBehaviorSanitizer) and runs the
+# whole CTest suite in both. Exits non-zero when anything fails.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+bash tools/install-deps.sh
+
+JOBS="${REFLO_JOBS:-$(nproc)}"
+export CTEST_OUTPUT_ON_FAILURE=1
+# Tests that compare against a real vcan0 or python modules skip clearly when absent.
+
+echo "== Release build =="
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+cmake --build build -j"$JOBS"
+echo "== Release tests =="
+(cd build && ctest -j"$JOBS" --timeout 900)
+
+if [ "${REFLO_SKIP_SANITIZERS:-0}" != "1" ]; then
+  echo "== ASan/UBSan build =="
+  cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DREFLO_SANITIZE=ON -DREFLO_BUILD_BENCHMARKS=OFF \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g"
+  cmake --build build-asan -j"$JOBS"
+  echo "== ASan/UBSan tests =="
+  (cd build-asan && ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    ctest -j"$JOBS" --timeout 1800)
+fi
