@@ -45,7 +45,8 @@ bool FlagGiven(const char* name);
 }  // namespace reflo::cli
 
 #define REFLO_COMMAND_CONCAT_(a, b) a##b
-#define REFLO_COMMAND(name, help, flags, fn) \
-  static ::reflo::cli::CommandRegistrar REFLO_COMMAND_CONCAT_(reflo_command_, name)(#name, help, flags, fn)
+// Variadic so that the braced flag list's commas pass through: (name, help, {flags...}, fn).
+#define REFLO_COMMAND(name, help, ...) \
+  static ::reflo::cli::CommandRegistrar REFLO_COMMAND_CONCAT_(reflo_command_, name)(#name, help, __VA_ARGS__)
 
 #endif  // REFLO_TOOLS_COMMAND_H_

@@ -1,0 +1,76 @@
+// The command line's own contract (interfaces.md section 1): bad usage is
+// exit 2 with one line on stderr, help is exit 0.
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <string>
+
+#include <gtest/gtest.h>
+
+namespace {
+
+struct CliRun {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr together
+};
+
+CliRun Reflo(const std::string& args) {
+  const std::string cmd = std::string(REFLO_BINARY) + " " + args + " 2>&1";
+  CliRun run;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (pipe == nullptr) return run;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) run.output.append(buf.data(), n);
+  const int status = pclose(pipe);
+  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return run;
+}
+
+TEST(Cli, NoCommandIsUsageError) {
+  const CliRun run = Reflo("");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.output.find("usage: reflo"), std::string::npos);
+}
+
+TEST(Cli, UnknownCommandIsUsageError) {
+  const CliRun run = Reflo("frobnicate");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.output.find("unknown command 'frobnicate'"), std::string::npos);
+}
+
+TEST(Cli, HelpListsTheContractsSubcommands) {
+  const CliRun run = Reflo("--help");
+  EXPECT_EQ(run.exit_code, 0);
+  for (const char* name : {"localize", "refine", "simulate", "evaluate", "run", "demo"}) {
+    EXPECT_NE(run.output.find(std::string("  ") + name + " "), std::string::npos) << name;
+  }
+}
+
+TEST(Cli, UnknownFlagIsUsageErrorNamingTheFlag) {
+  const CliRun run = Reflo("demo --no_such_flag=1");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.output.find("unknown flag --no_such_flag"), std::string::npos) << run.output;
+}
+
+TEST(Cli, FlagOfAnotherSubcommandIsRefused) {
+  // --map_out belongs to refine, not to demo.
+  const CliRun run = Reflo("demo --map_out=x.yaml");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.output.find("unknown flag --map_out"), std::string::npos) << run.output;
+}
+
+TEST(Cli, BadFlagValueIsUsageError) {
+  const CliRun run = Reflo("demo --seed=notanumber");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.output.find("bad value 'notanumber' for --seed"), std::string::npos) << run.output;
+}
+
+TEST(Cli, SubcommandHelpListsItsFlags) {
+  const CliRun run = Reflo("demo --help");
+  EXPECT_EQ(run.exit_code, 0);
+  EXPECT_NE(run.output.find("--out_dir"), std::string::npos) << run.output;
+}
+
+}  // namespace
