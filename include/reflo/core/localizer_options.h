@@ -1,0 +1,155 @@
+// Every threshold of the localizer, in SI units, with the paper's defaults
+// (sorla-files.md section 3, reference-implementation-notes.md section 3)
+// converted where the paper gives one, and measured values where reflo goes
+// past the paper. LoadLocalizerConfig (reflo/config) overrides them from YAML
+// with keys mirroring these structs.
+#ifndef REFLO_CORE_LOCALIZER_OPTIONS_H_
+#define REFLO_CORE_LOCALIZER_OPTIONS_H_
+
+#include <string>
+
+#include "reflo/common/status.h"
+#include "reflo/core/pose_solver.h"
+#include "reflo/core/reflector_extractor.h"
+
+namespace reflo {
+
+// Initialization (paper 2.3) and global initialization against the whole map.
+struct InitOptions {
+  // Pair-distance gate z_f, m (paper: 400 mm; reflo's centres are far better
+  // than the paper's, so a tighter gate cuts the hypotheses by ~10x).
+  double pair_distance_tolerance = 0.05;
+  // Triangle-angle gate g_f, rad (paper: 6 deg).
+  double angle_tolerance = 0.1047;
+  // Only triangle angles inside [min_angle, max_angle] are trusted, rad (paper: 5..175 deg).
+  double min_angle = 0.0873;
+  double max_angle = 3.0543;
+  // At least this many detections must be explained by a hypothesis (paper: 3).
+  int min_reflectors = 3;
+  // Up to this many detections (nearest first) form base pairs.
+  int max_base_detections = 8;
+  // A detection is explained by a hypothesis when its map point is within this, m.
+  double verify_gate = 0.15;
+  // Map reflectors farther than this from the LiDAR are not expected to be seen, m.
+  double visible_range = 15.0;
+  // Score penalty per expected-visible map reflector that was not detected
+  // (an explained detection scores 1).
+  double missing_penalty = 0.25;
+  // Refuse to lock when the second-best distinct hypothesis scores within this of the best.
+  double ambiguity_margin = 1.0;
+  // Two hypotheses are distinct when they differ by more than this, m / rad.
+  double distinct_translation = 0.3;
+  double distinct_rotation = 0.1;
+  // Map pairs longer than this are not indexed, m.
+  double max_pair_distance = 30.0;
+
+  Status Validate() const;
+};
+
+enum class AssociationMethod {
+  kGatedNearestNeighbour,  // sigma-gated, then optimal one-to-one assignment
+  kPaperWeight,            // w = |dd|*|da| of eq. 23-25, greedy as in the paper
+};
+
+// Navigation matching (paper 2.4.2).
+struct MatchOptions {
+  AssociationMethod method = AssociationMethod::kGatedNearestNeighbour;
+  // Detections and map reflectors are used inside (d_near, d_far), m (paper: 0.4 / 30 m).
+  double d_near = 0.4;
+  double d_far = 30.0;
+  // 1-sigma of the predicted position / heading per scan of prediction, m / rad.
+  double prediction_sigma_xy = 0.03;
+  double prediction_sigma_theta = 0.005;
+  // 1-sigma range noise of a detection, m.
+  double range_sigma = 0.01;
+  // Gate in sigma units (chi with 2 dof: 3.5 sigma keeps ~99.8 %).
+  double gate_sigma = 3.5;
+  // Absolute gate cap, m (paper: matching_dist_thres 400 mm).
+  double max_gate = 0.4;
+  // Paper weight mode: gates on range and bearing and on the product w.
+  double paper_range_gate = 0.4;      // m (400 mm)
+  double paper_bearing_gate = 0.1047; // rad (6 deg)
+  double paper_weight_gate = 0.0419;  // m*rad (2400 mm*deg)
+  // Fewer matched reflectors than this is a mismatch (paper num_ref_nav: 3).
+  int min_matched = 3;
+  // Association + solve rounds per scan (the second re-associates at the solved pose).
+  int iterations = 2;
+  // Grid cell size of the map index, m.
+  double grid_cell = 2.0;
+
+  Status Validate() const;
+};
+
+enum class PredictionSource {
+  kPoseHistory,  // SE(2) constant velocity from the recent poses (eq. 18-20)
+  kOdometry,     // wheel odometry when samples cover the interval, else history
+};
+
+enum class DeskewMode {
+  kOff,        // detections as measured (the paper without eq. 21)
+  kPerBeam,    // every detection moved to the scan end by its own beam time
+};
+
+struct MotionOptions {
+  PredictionSource prediction = PredictionSource::kOdometry;
+  DeskewMode deskew = DeskewMode::kPerBeam;
+  // Poses used for the velocity estimate (paper N; the reference uses 5).
+  int history = 3;
+  // Longer gaps than this between poses reset the velocity to zero, s.
+  double max_history_gap = 0.5;
+  // Largest speed / yaw rate the vehicle can reach; a jump beyond is rejected.
+  double max_speed = 6.0;      // m/s
+  double max_yaw_rate = 3.0;   // rad/s
+  // Slack on the jump test, m / rad (absorbs noise at standstill).
+  double jump_slack_translation = 0.15;
+  double jump_slack_rotation = 0.05;
+
+  Status Validate() const;
+};
+
+// Status codes of interfaces.md section 6.
+struct StatusOptions {
+  double excellent_rms = 0.010;  // m: status 1 at or below
+  double good_rms = 0.100;       // m: status 2 at or below
+  double normal_rms = 0.500;     // m: status 3 at or below; above: mismatch (4)
+  // Consecutive mismatches after which the track is lost (status 5).
+  int max_consecutive_failures = 10;
+
+  Status Validate() const;
+};
+
+enum class SolveMethod {
+  kSvd,              // eq. 26-33 only
+  kSvdGaussNewton,   // SVD, then range/bearing Gauss-Newton with covariance
+};
+
+struct SolveOptions {
+  SolveMethod method = SolveMethod::kSvdGaussNewton;
+  // Range / bearing noise used to weight the Gauss-Newton and scale the covariance.
+  double range_sigma = 0.003;     // m
+  double bearing_sigma = 0.0005;  // rad
+
+  Status Validate() const;
+};
+
+struct LocalizerOptions {
+  ExtractorOptions extraction;
+  InitOptions init;
+  MotionOptions motion;
+  MatchOptions matching;
+  SolveOptions solve;
+  GaussNewtonOptions refinement;
+  StatusOptions status;
+
+  // Checks every field; the message names the offending field.
+  Status Validate() const;
+};
+
+const char* ToString(AssociationMethod m);
+const char* ToString(PredictionSource p);
+const char* ToString(DeskewMode d);
+const char* ToString(SolveMethod s);
+
+}  // namespace reflo
+
+#endif  // REFLO_CORE_LOCALIZER_OPTIONS_H_
