@@ -1,0 +1,101 @@
+// Map format dispatch by extension and the rules every format shares.
+#include "reflo/io/map_io.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <unordered_set>
+
+#include "map_internal.h"
+#include "reflo/io/atomic_file.h"
+#include "text_util.h"
+
+namespace reflo {
+
+namespace io_internal {
+
+Status CheckReflector(const std::string& path, long line, const Reflector& r,
+                      std::unordered_map<int, long>* first_line) {
+  if (r.id <= 0) return InputError(path, line, "reflector id " + std::to_string(r.id) + " is not positive");
+  if (!std::isfinite(r.position.x()) || !std::isfinite(r.position.y())) {
+    return InputError(path, line, "reflector " + std::to_string(r.id) + " has a non-finite coordinate");
+  }
+  if (!(r.radius > 0.0) || !std::isfinite(r.radius)) {
+    return InputError(path, line, "reflector " + std::to_string(r.id) + " radius must be a positive number");
+  }
+  auto [it, inserted] = first_line->emplace(r.id, line);
+  if (!inserted) {
+    return InputError(path, line,
+                      "duplicate reflector id " + std::to_string(r.id) +
+                          (it->second > 0 ? " (first at line " + std::to_string(it->second) + ")" : ""));
+  }
+  return Status::Ok();
+}
+
+Status CheckMap(const std::string& path, const ReflectorMap& map) {
+  if (static_cast<int>(map.reflectors.size()) < kMinReflectors) {
+    return InputError(path, 0,
+                      "has " + std::to_string(map.reflectors.size()) + " reflectors; a map needs at least " +
+                          std::to_string(kMinReflectors));
+  }
+  return Status::Ok();
+}
+
+}  // namespace io_internal
+
+namespace {
+
+enum class MapFormat { kYaml, kSorla, kImk, kUnknown };
+
+MapFormat FormatOf(const std::string& path) {
+  const auto dot = path.find_last_of('.');
+  const auto slash = path.find_last_of('/');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return MapFormat::kUnknown;
+  std::string ext = path.substr(dot + 1);
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (ext == "yaml" || ext == "yml") return MapFormat::kYaml;
+  if (ext == "txt") return MapFormat::kSorla;
+  if (ext == "imk") return MapFormat::kImk;
+  return MapFormat::kUnknown;
+}
+
+}  // namespace
+
+StatusOr<ReflectorMap> ReadMap(const std::string& path) {
+  const MapFormat format = FormatOf(path);
+  if (format == MapFormat::kUnknown) {
+    return io_internal::InputError(path, 0, "unknown map extension (expected .yaml, .yml, .txt or .imk)");
+  }
+  Status s = io_internal::CheckInputFile(path);
+  if (!s.ok()) return s;
+  switch (format) {
+    case MapFormat::kYaml:
+      return io_internal::ReadYamlMap(path);
+    case MapFormat::kSorla:
+      return io_internal::ReadSorlaMap(path);
+    default:
+      return io_internal::ReadImkMap(path);
+  }
+}
+
+Status WriteMap(const std::string& path, const ReflectorMap& map) {
+  const MapFormat format = FormatOf(path);
+  if (format == MapFormat::kUnknown || format == MapFormat::kImk) {
+    return io_internal::InputError(path, 0, "cannot write this map format (expected .yaml, .yml or .txt)");
+  }
+  // Refuse to write a map the readers would reject.
+  std::unordered_map<int, long> seen;
+  for (const Reflector& r : map.reflectors) {
+    Status s = io_internal::CheckReflector(path, 0, r, &seen);
+    if (!s.ok()) return s;
+  }
+  Status s = io_internal::CheckMap(path, map);
+  if (!s.ok()) return s;
+  if (!(map.reflector_radius > 0.0) || !std::isfinite(map.reflector_radius)) {
+    return io_internal::InputError(path, 0, "reflector_radius must be a positive number");
+  }
+  return WriteFileAtomically(path, format == MapFormat::kYaml ? io_internal::FormatYamlMap(map)
+                                                              : io_internal::FormatSorlaMap(map));
+}
+
+}  // namespace reflo

@@ -1,0 +1,71 @@
+// Line-oriented text parsing shared by the readers: strict number parsing
+// (no trailing junk), field splitting without allocation, and the one-line
+// "FILE:LINE: problem" errors of interfaces.md section 1.
+#ifndef REFLO_SRC_IO_TEXT_UTIL_H_
+#define REFLO_SRC_IO_TEXT_UTIL_H_
+
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "reflo/common/status.h"
+
+namespace reflo::io_internal {
+
+// kInvalidInput "FILE:LINE: message" (FILE: message when line is 0).
+Status InputError(const std::string& path, long line, const std::string& message);
+
+// Whole token must be a number; accepts nan/inf (callers decide if allowed).
+bool ParseDouble(std::string_view token, double* value);
+// Whole token must be a base-10 integer that fits in an int.
+bool ParseInt(std::string_view token, int* value);
+
+// Splits on runs of spaces and tabs; reuses *fields' storage.
+void SplitWhitespace(std::string_view line, std::vector<std::string_view>* fields);
+// Splits on every `sep` (empty fields kept); reuses *fields' storage.
+void SplitChar(std::string_view line, char sep, std::vector<std::string_view>* fields);
+// Number of whitespace-separated fields, without storing them.
+int CountWhitespaceFields(std::string_view line);
+
+std::string_view Trim(std::string_view s);
+// A line that is empty or only spaces/tabs.
+bool IsBlank(std::string_view line);
+
+// Shortest "%.*g" text that reads back as exactly `value`.
+std::string FormatShortest(double value);
+
+// Checks that `path` names a readable, non-empty regular file:
+// kNotFound when it does not exist, kInvalidInput for a directory or an
+// empty file.
+Status CheckInputFile(const std::string& path);
+
+// Streams the lines of a text file; the returned view (without "\n" or
+// "\r\n") is valid until the next call. Memory is one line's buffer.
+class LineReader {
+ public:
+  static StatusOr<std::unique_ptr<LineReader>> Open(const std::string& path);
+  ~LineReader();
+  LineReader(const LineReader&) = delete;
+  LineReader& operator=(const LineReader&) = delete;
+
+  // False at the end of the file (or on a read error: see status()).
+  bool Next(std::string_view* line);
+  long line_number() const { return line_number_; }
+  const std::string& path() const { return path_; }
+  // kIoError when reading failed; Ok at a clean end of file.
+  Status status() const;
+
+ private:
+  LineReader(std::string path, std::FILE* file) : path_(std::move(path)), file_(file) {}
+  std::string path_;
+  std::FILE* file_ = nullptr;
+  char* buffer_ = nullptr;
+  size_t capacity_ = 0;
+  long line_number_ = 0;
+};
+
+}  // namespace reflo::io_internal
+
+#endif  // REFLO_SRC_IO_TEXT_UTIL_H_
