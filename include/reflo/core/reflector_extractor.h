@@ -129,10 +129,14 @@ class ReflectorExtractor {
   void MarkEdgePieces();
   void SplitAtValleys(const Scan& scan);
   void EmitCluster(const Scan& scan, const Piece& piece, std::vector<Detection>* detections);
+  // Scan index of position u of the walk, which starts at start_ (u may be
+  // negative or >= n for context beams of a full revolution).
+  int BeamIndex(int u, int n) const { return ((start_ + u) % n + n) % n; }
 
   const ExtractorOptions options_;
   CentreOptions centre_options_;
   ExtractorStats stats_;
+  int start_ = 0;  // scan index where the walk over the beams begins
   // Buffers reused across calls (no allocation per scan in steady state).
   std::vector<unsigned char> candidate_;
   std::vector<Piece> pieces_;
