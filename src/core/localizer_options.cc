@@ -78,8 +78,9 @@ Status StatusOptions::Validate() const {
 }
 
 Status SolveOptions::Validate() const {
-  REFLO_REQUIRE(Positive(range_sigma), "solve.range_sigma", "> 0 m", range_sigma);
-  REFLO_REQUIRE(Positive(bearing_sigma), "solve.bearing_sigma", "> 0 rad", bearing_sigma);
+  if (method != SolveMethod::kSvd && method != SolveMethod::kSvdGaussNewton) {
+    return Status::InvalidInput("option solve.method is not a known method");
+  }
   return Status::Ok();
 }
 

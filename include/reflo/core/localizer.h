@@ -49,6 +49,8 @@ struct LocalizationResult {
   bool has_covariance = false;
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // x, y, theta of T_map_vehicle
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();    // vx, vy (vehicle frame, m/s), omega (rad/s)
+  // Geometry of the matched map reflectors; kCollinear caps the status at kNormal.
+  Geometry geometry = Geometry::kCoincident;
   // Valid until the next call of Process(); owned by the Localizer.
   const std::vector<Detection>* detections = nullptr;
   const std::vector<Association>* associations = nullptr;

@@ -123,11 +123,10 @@ enum class SolveMethod {
   kSvdGaussNewton,   // SVD, then range/bearing Gauss-Newton with covariance
 };
 
+// The range/bearing noise of the Gauss-Newton step is GaussNewtonOptions'
+// sigma_range / sigma_bearing (LocalizerOptions::refinement).
 struct SolveOptions {
   SolveMethod method = SolveMethod::kSvdGaussNewton;
-  // Range / bearing noise used to weight the Gauss-Newton and scale the covariance.
-  double range_sigma = 0.003;     // m
-  double bearing_sigma = 0.0005;  // rad
 
   Status Validate() const;
 };
