@@ -135,13 +135,18 @@ class SorlaScanReader : public ScanReader {
       }
       SplitWhitespace(t, &fields_);
       double v[3];
-      const bool numeric = fields_.size() == 3 && ParseDouble(fields_[0], &v[0]) &&
-                           ParseDouble(fields_[1], &v[1]) && ParseDouble(fields_[2], &v[2]);
-      if (!numeric) {
-        if (!seen_data_ && ++plain_header_lines_ <= kMaxPlainHeaderLines) continue;
-        if (fields_.size() != 3) {
-          return Error("expected 3 fields (angle distance intensity), found " + std::to_string(fields_.size()));
-        }
+      bool all_numbers = true;
+      for (size_t i = 0; i < fields_.size() && all_numbers; ++i) {
+        double unused;
+        all_numbers = ParseDouble(fields_[i], i < 3 ? &v[i] : &unused);
+      }
+      // A leading line of text is a header; a line of numbers is data, even
+      // when it has the wrong shape (e.g. a native log read as legacy).
+      if (!all_numbers && !seen_data_ && ++plain_header_lines_ <= kMaxPlainHeaderLines) continue;
+      if (fields_.size() != 3) {
+        return Error("expected 3 fields (angle distance intensity), found " + std::to_string(fields_.size()));
+      }
+      if (!all_numbers) {
         return Error("'" + std::string(t.substr(0, 60)) + "' is not three numbers (angle distance intensity)");
       }
       seen_data_ = true;
