@@ -4,11 +4,11 @@
 #define REFLO_SIM_SCAN_SIMULATOR_H_
 
 #include <cstdint>
-#include <random>
 #include <vector>
 
 #include "reflo/core/types.h"
 #include "reflo/sim/ray_caster.h"
+#include "reflo/sim/rng.h"
 #include "reflo/sim/scenario.h"
 
 namespace reflo::sim {
@@ -29,7 +29,7 @@ class ScanSimulator {
   void CastBeam(const Pose2& T_map_lidar, double beam_angle, double* range, double* intensity);
   const Scenario& scenario_;
   RayCaster caster_;
-  std::mt19937_64 rng_;
+  Rng rng_;
   std::vector<char> mapped_;   // per world reflector: its id is in the map
   std::vector<int> hits_;      // per world reflector: beams that hit it this scan
   std::vector<int> visible_;

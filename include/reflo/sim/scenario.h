@@ -36,6 +36,9 @@ struct Scenario {
   Mount nominal_mount;                 // what the user believes (mount.yaml)
   ScannerModel scanner;
   std::shared_ptr<const Trajectory> trajectory;  // trajectory clock: seconds from start
+  // s, trajectory clock: scans and odometry stop here (<= trajectory->end_time();
+  // ScenarioParams::duration_s shortens a run this way). <= 0: the trajectory's end.
+  double end_time = 0.0;
   OdometryNoise odometry;
   double start_stamp = 1700000000.0;   // s, scan-log clock at trajectory time 0
   uint64_t seed = 1;
