@@ -1,0 +1,37 @@
+// SI value -> integer field of a CAN frame.
+//
+// Rule for every field reflo sends: scale to the field's unit, round to the
+// nearest integer with halves away from zero (std::round: 0.5 mm -> 1 mm,
+// -0.5 mm -> -1 mm), then clamp to the field's range. NaN becomes 0; +-inf
+// clamps to the range end. The outcome says which of these happened so that
+// the caller can count it.
+#ifndef REFLO_CAN_QUANTIZE_H_
+#define REFLO_CAN_QUANTIZE_H_
+
+#include <cstdint>
+
+namespace reflo::can {
+
+enum class QuantizeOutcome : uint8_t {
+  kInRange = 0,   // rounded, no clamping needed
+  kClamped = 1,   // beyond the field's range, clamped to its end
+  kNotFinite = 2, // NaN (sent as 0) or +-inf (clamped)
+};
+
+struct Quantized {
+  int64_t value = 0;
+  QuantizeOutcome outcome = QuantizeOutcome::kInRange;
+};
+
+// value * units_per_si (e.g. 1000 for mm), rounded half away from zero,
+// clamped to [lo, hi]. Multiplying by the integer scale (rather than dividing
+// by the resolution) keeps decimal halves such as 0.0025 m -> 2.5 mm exact.
+Quantized Quantize(double value, double units_per_si, int64_t lo, int64_t hi);
+
+// Heading in 0.01 deg, counter-clockwise, normalised to (-18000, 18000]
+// after rounding (so -179.996 deg is sent as +18000). NaN -> 0 (kNotFinite).
+Quantized HeadingToCentiDegrees(double theta_rad);
+
+}  // namespace reflo::can
+
+#endif  // REFLO_CAN_QUANTIZE_H_

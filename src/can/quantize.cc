@@ -1,0 +1,50 @@
+#include "reflo/can/quantize.h"
+
+#include <cmath>
+
+#include "reflo/core/pose2.h"
+
+namespace reflo::can {
+
+Quantized Quantize(double value, double units_per_si, int64_t lo, int64_t hi) {
+  Quantized q;
+  if (std::isnan(value)) {
+    q.outcome = QuantizeOutcome::kNotFinite;
+    q.value = 0 < lo ? lo : (0 > hi ? hi : 0);
+    return q;
+  }
+  if (std::isinf(value)) {
+    q.outcome = QuantizeOutcome::kNotFinite;
+    q.value = (value > 0) == (units_per_si > 0) ? hi : lo;
+    return q;
+  }
+  const double scaled = std::round(value * units_per_si);
+  // Compare in double: the bounds are well inside double's exact integer range.
+  if (scaled > static_cast<double>(hi)) {
+    q.value = hi;
+    q.outcome = QuantizeOutcome::kClamped;
+  } else if (scaled < static_cast<double>(lo)) {
+    q.value = lo;
+    q.outcome = QuantizeOutcome::kClamped;
+  } else {
+    q.value = static_cast<int64_t>(scaled);
+  }
+  return q;
+}
+
+Quantized HeadingToCentiDegrees(double theta_rad) {
+  Quantized q;
+  if (!std::isfinite(theta_rad)) {
+    q.outcome = QuantizeOutcome::kNotFinite;
+    return q;
+  }
+  // Wrap first so that the scaled value stays small, round, then wrap the
+  // integer once more: rounding can land exactly on -18000.
+  int64_t c = static_cast<int64_t>(std::round(RadToDeg(NormalizeAngle(theta_rad)) * 100.0));
+  if (c <= -18000) c += 36000;
+  if (c > 18000) c -= 36000;
+  q.value = c;
+  return q;
+}
+
+}  // namespace reflo::can
