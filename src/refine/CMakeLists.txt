@@ -1,0 +1,10 @@
+# Offline refinement: the only target that links Ceres (refinement-notes.md section 9).
+find_package(Ceres 2.1 REQUIRED)
+file(GLOB REFLO_REFINE_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+add_library(reflo_refine STATIC ${REFLO_REFINE_SRCS})
+target_link_libraries(reflo_refine PUBLIC reflo_core Ceres::ceres Eigen3::Eigen)
+foreach(dep reflo_io reflo_eval)
+  if(TARGET ${dep})
+    target_link_libraries(reflo_refine PUBLIC ${dep})
+  endif()
+endforeach()
