@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include <Eigen/Cholesky>
+#include <Eigen/LU>
 
 #include "reflo/core/pose2.h"
 
@@ -12,6 +13,8 @@ namespace {
 
 // Beams either side of the peak (or plateau) that shape the log-parabola.
 constexpr int kGaussianHalfWindow = 2;
+// Equal tops over at least this many beams are a saturated plateau.
+constexpr int kMinSaturatedPlateau = 3;
 
 bool UsableRange(double r) { return r > 0.0 && std::isfinite(r); }
 
@@ -128,7 +131,10 @@ const char* ToString(CentreMethod m) {
 // Weighted least squares of log(I) = p1 u^2 + p2 u + p3 over the window
 // (weights I^2, Guo 2011: they undo the noise amplification of the log at
 // dim samples); the vertex u* = -p2 / (2 p1) is used analytically.
-bool GaussianPeakBearing(const BeamSample* beams, int count, int peak, double* bearing) {
+namespace {
+
+// *flanked: whether dimmer core beams lie on both sides of the plateau.
+bool PeakBearing(const BeamSample* beams, int count, int peak, double* bearing, int* plateau, bool* flanked) {
   if (beams == nullptr || count <= 0) return false;
   peak = std::clamp(peak, 0, count - 1);
   // A plateau of equal tops (saturation, integer ties) is one maximum.
@@ -136,6 +142,9 @@ bool GaussianPeakBearing(const BeamSample* beams, int count, int peak, double* b
   const double top = beams[peak].intensity;
   while (left > 0 && beams[left - 1].intensity >= top) --left;
   while (right + 1 < count && beams[right + 1].intensity >= top) ++right;
+  *plateau = right - left + 1;
+  *flanked = left > 0 && right + 1 < count && beams[left - 1].role == BeamSample::Role::kCore &&
+             beams[right + 1].role == BeamSample::Role::kCore;
   const int lo = std::max(0, left - kGaussianHalfWindow);
   const int hi = std::min(count - 1, right + kGaussianHalfWindow);
   const double a0 = 0.5 * (beams[left].angle + beams[right].angle);
@@ -172,16 +181,32 @@ bool GaussianPeakBearing(const BeamSample* beams, int count, int peak, double* b
   return true;
 }
 
+}  // namespace
+
+bool GaussianPeakBearing(const BeamSample* beams, int count, int peak, double* bearing) {
+  int plateau = 0;
+  bool flanked = false;
+  return PeakBearing(beams, count, peak, bearing, &plateau, &flanked);
+}
+
 bool EstimateCentre(const BeamSample* beams, int count, int peak, const CentreOptions& options,
                     CentreEstimate* estimate) {
   if (beams == nullptr || count <= 0 || estimate == nullptr) return false;
   double bearing = beams[std::clamp(peak, 0, count - 1)].angle;
-  if (!GaussianPeakBearing(beams, count, peak, &bearing)) return false;
+  int plateau = 0;
+  bool flanked = false;
+  if (!PeakBearing(beams, count, peak, &bearing, &plateau, &flanked)) return false;
   double range = 0.0;
   int used = 0;
   if (!CentreRange(beams, count, bearing, options, &range, &used)) return false;
   Eigen::Vector2d c = Polar(range, bearing);
-  if (options.method == CentreMethod::kCircleFit && CircleFit(beams, count, options, &c)) {
+  // A saturated plateau of several equal tops that reaches the cluster's
+  // edge has lost the intensity flank on that side (the vertex is pulled
+  // towards the other flank, 4.8 mrad in extractor_test): the ranges (circle
+  // fit) then give the bearing. With flanks on both sides the log-parabola
+  // measured better (0.5 vs 1.1 mrad at 2 m).
+  const bool saturated = plateau >= kMinSaturatedPlateau && !flanked;
+  if ((options.method == CentreMethod::kCircleFit || saturated) && CircleFit(beams, count, options, &c)) {
     range = c.norm();
     bearing = std::atan2(c.y(), c.x());
     // Keep the caller's unwrapped angle convention (the fit returns (-pi, pi]).

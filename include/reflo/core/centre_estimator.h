@@ -36,7 +36,7 @@ struct BeamSample {
 };
 
 struct CentreOptions {
-  CentreMethod method = CentreMethod::kCircleFit;  // chosen by measurement, see centre_estimator_test.cc
+  CentreMethod method = CentreMethod::kGaussian;  // chosen by measurement, see centre_estimator_test.cc
   double reflector_radius = 0.040;                 // m
   int circle_iterations = 5;                       // Gauss-Newton steps of the circle fit
   // Circle-fit points whose range is implausible for the beam's angle offset

@@ -34,7 +34,7 @@ struct ExtractorOptions {
   double max_range = 30.0;          // m, SORLA max_dist
   double min_intensity = 800;       // R2000 counts, SORLA ref_detect_thres (paper sigma_min)
   double reflector_radius = 0.040;  // m, the map's default cylinder radius
-  CentreMethod centre_method = CentreMethod::kCircleFit;  // measured better: centre_estimator_test.cc
+  CentreMethod centre_method = CentreMethod::kGaussian;  // measured better: centre_estimator_test.cc
   int circle_iterations = 5;        // Gauss-Newton steps of the circle fit
 
   // Clustering (eq. 3-4). Adjacent candidates join when their ranges differ by
