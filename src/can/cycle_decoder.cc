@@ -12,6 +12,19 @@ void CycleDecoder::Break(uint64_t* reason) {
   stage_ = Stage::kBroken;
 }
 
+bool CycleDecoder::OutOfOrder(DecodedCycle* out) {
+  // A stray frame after a complete cycle does not spoil that cycle.
+  const bool emitted = stage_ == Stage::kComplete;
+  if (emitted) {
+    *out = pending_;
+    ++counters_.cycles;
+    stage_ = Stage::kIdle;
+  }
+  // Frames after an already broken cycle are not counted again.
+  if (stage_ != Stage::kBroken) Break(&counters_.out_of_order);
+  return emitted;
+}
+
 void CycleDecoder::CountCheck(FrameCheck check) {
   Break(check == FrameCheck::kWrongDlc ? &counters_.wrong_dlc : &counters_.out_of_range);
 }
@@ -43,19 +56,13 @@ bool CycleDecoder::Add(const CanFrame& frame, double stamp, DecodedCycle* out) {
       return emitted;
     }
     case kSorlaPositionId:
-      if (stage_ != Stage::kStatus) {
-        if (stage_ != Stage::kBroken) Break(&counters_.out_of_order);
-        return false;
-      }
+      if (stage_ != Stage::kStatus) return OutOfOrder(out);
       check = DecodePositionFrame(frame, &pending_.position);
       if (check != FrameCheck::kOk) return CountCheck(check), false;
       stage_ = Stage::kPosition;
       return false;
     case kSorlaHeadingId:
-      if (stage_ != Stage::kPosition) {
-        if (stage_ != Stage::kBroken) Break(&counters_.out_of_order);
-        return false;
-      }
+      if (stage_ != Stage::kPosition) return OutOfOrder(out);
       check = DecodeHeadingFrame(frame, &pending_.heading);
       if (check != FrameCheck::kOk) return CountCheck(check), false;
       stage_ = Stage::kComplete;

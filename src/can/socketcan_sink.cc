@@ -103,15 +103,17 @@ StatusOr<std::unique_ptr<SocketCanSink>> SocketCanSink::Open(const SocketCanOpti
 }
 
 std::unique_ptr<SocketCanSink> SocketCanSink::FromDescriptor(int fd, const SocketCanOptions& options,
-                                                             Opener opener, Clock clock) {
-  return std::unique_ptr<SocketCanSink>(new SocketCanSink(fd, options, std::move(opener), std::move(clock)));
+                                                             Opener opener, Clock clock, SendFn send) {
+  return std::unique_ptr<SocketCanSink>(
+      new SocketCanSink(fd, options, std::move(opener), std::move(clock), std::move(send)));
 }
 
-SocketCanSink::SocketCanSink(int fd, const SocketCanOptions& options, Opener opener, Clock clock)
+SocketCanSink::SocketCanSink(int fd, const SocketCanOptions& options, Opener opener, Clock clock, SendFn send)
     : options_(options),
       name_("socketcan:" + options.iface),
       opener_(std::move(opener)),
       clock_(clock ? std::move(clock) : Clock(SteadyNow)),
+      send_(std::move(send)),
       fd_(fd),
       backoff_s_(options.initial_backoff_s) {}
 
@@ -153,7 +155,8 @@ SendResult SocketCanSink::Send(const CanFrame& frame, double /*stamp*/) {
   cf.can_id = frame.id & CAN_SFF_MASK;
   cf.can_dlc = std::min<uint8_t>(frame.dlc, CAN_MAX_DLEN);
   std::memcpy(cf.data, frame.data.data(), cf.can_dlc);
-  const ssize_t n = send(fd_, &cf, sizeof(cf), MSG_DONTWAIT | MSG_NOSIGNAL);
+  const ssize_t n = send_ ? static_cast<ssize_t>(send_(fd_, &cf, sizeof(cf)))
+                         : send(fd_, &cf, sizeof(cf), MSG_DONTWAIT | MSG_NOSIGNAL);
   if (n == static_cast<ssize_t>(sizeof(cf))) {
     backing_off_ = false;
     backoff_s_ = options_.initial_backoff_s;

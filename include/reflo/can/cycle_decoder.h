@@ -57,6 +57,7 @@ class CycleDecoder {
   enum class Stage : uint8_t { kIdle, kStatus, kPosition, kComplete, kBroken };
   void Break(uint64_t* reason);
   void CountCheck(FrameCheck check);
+  bool OutOfOrder(DecodedCycle* out);
 
   const ExtensionFrameOptions extensions_;
   Stage stage_ = Stage::kIdle;

@@ -47,12 +47,15 @@ class SocketCanSink : public CanSink {
  public:
   using Clock = std::function<double()>;           // monotonic seconds
   using Opener = std::function<StatusOr<int>()>;   // a fresh descriptor, for re-opening
+  // send(2) stand-in for tests that need errno values a socketpair cannot
+  // produce (ENETDOWN); returns bytes written or -1 with errno set.
+  using SendFn = std::function<long(int fd, const void* data, unsigned long size)>;
 
   static StatusOr<std::unique_ptr<SocketCanSink>> Open(const SocketCanOptions& options);
   // Takes ownership of fd. opener may be empty (then a vanished socket stays
   // closed); clock may be empty (steady_clock).
   static std::unique_ptr<SocketCanSink> FromDescriptor(int fd, const SocketCanOptions& options, Opener opener,
-                                                       Clock clock);
+                                                       Clock clock, SendFn send = nullptr);
   ~SocketCanSink() override;
   SocketCanSink(const SocketCanSink&) = delete;
   SocketCanSink& operator=(const SocketCanSink&) = delete;
@@ -68,7 +71,7 @@ class SocketCanSink : public CanSink {
   int last_errno() const { return last_errno_; }
 
  private:
-  SocketCanSink(int fd, const SocketCanOptions& options, Opener opener, Clock clock);
+  SocketCanSink(int fd, const SocketCanOptions& options, Opener opener, Clock clock, SendFn send);
   void ScheduleRetry(double now);
   bool Reopen(double now);
 
@@ -76,6 +79,7 @@ class SocketCanSink : public CanSink {
   const std::string name_;
   Opener opener_;
   Clock clock_;
+  SendFn send_;  // empty: send(2) with MSG_DONTWAIT | MSG_NOSIGNAL
   int fd_ = -1;
   bool backing_off_ = false;
   double retry_at_ = 0.0;  // s, clock_ time of the next attempt
