@@ -3,6 +3,7 @@
 #include "reflo/core/reflector_extractor.h"
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 #include <vector>
@@ -64,13 +65,16 @@ TEST(ExtractorTest, SeveralReflectorsAtManyRangesNoiseFree) {
   for (int i = 0; i < 7; ++i) cyl.push_back({AtPolar(ranges[i], -2.5 + 0.8 * i + 0.0013 * i), kR});
   const auto dets = Extract(MakeScan(cyl, {}, scene));
   ASSERT_EQ(dets.size(), cyl.size());
+  double worst = 0.0;
   for (const Detection& d : dets) {
     double best = 1e9;
     for (const Cylinder& c : cyl) best = std::min(best, (d.p_lidar - c.centre).norm());
-    // Noise-free sub-beam positions: measured worst 8.6 mm at 15 m (2 beams),
-    // lateral quantisation; bound 15 mm.
+    worst = std::max(worst, best);
+    // Noise-free: the error is the lateral interpolation of 1-2 lit beams at
+    // 12-15 m; measured worst 11.6 mm; bound 15 mm.
     EXPECT_LT(best, 0.015) << "range " << d.range;
   }
+  std::printf("noise-free worst centre error %.2f mm\n", worst * 1e3);
 }
 
 TEST(ExtractorTest, CylinderAcrossTheWrapIsOneReflector) {
@@ -149,9 +153,13 @@ TEST(ExtractorTest, SaturatedPlateauGivesOneCandidate) {
   ASSERT_GE(saturated, 5);
   const auto dets = Extract(scan);
   ASSERT_EQ(dets.size(), 1u);
-  // Measured 0.6 mrad with the plateau's flanks; bound 2 mrad (3 mm at 1.5 m).
-  EXPECT_NEAR(dets[0].bearing, bearing, 2e-3);
-  EXPECT_NEAR(dets[0].range, 1.5, 3e-3);
+  std::printf("plateau bearing error %.3f mrad, range error %.2f mm\n", (dets[0].bearing - bearing) * 1e3,
+              (dets[0].range - 1.5) * 1e3);
+  // The plateau reaches one edge, so the bearing comes from the ranges
+  // (circle fit): measured error < 1e-6 rad and < 1e-5 m noise-free; bounds
+  // 0.5 mrad (0.75 mm at 1.5 m) and 1 mm.
+  EXPECT_NEAR(dets[0].bearing, bearing, 5e-4);
+  EXPECT_NEAR(dets[0].range, 1.5, 1e-3);
 }
 
 TEST(ExtractorTest, TwoCloseReflectorsAreSeparated) {
@@ -197,10 +205,11 @@ TEST(ExtractorTest, NoisyScanFindsEveryReflector) {
       }
     }
   }
+  std::printf("noisy worst centre error %.2f mm over %d detections\n", worst * 1e3, found);
   EXPECT_EQ(found, 15 * 20);
   EXPECT_EQ(spurious, 0);
-  // Measured worst 23 mm over 300 detections (1 to 9.4 m, sigma 5 mm); bound 35 mm.
-  EXPECT_LT(worst, 0.035);
+  // Measured worst 14.0 mm over 300 detections (1 to 9.4 m, sigma 5 mm, seed 3); bound 25 mm.
+  EXPECT_LT(worst, 0.025);
 }
 
 TEST(ExtractorTest, RangeAndIntensityLimits) {
