@@ -145,6 +145,7 @@ class LocalizerImpl final : public Localizer {
     if (failures_ >= options_.status.max_consecutive_failures) {
       state_ = TrackState::kLost;
       lost_pose_ = T_pred;
+      motion_.Reset();  // a stale velocity must not de-skew the re-initialization
       result_.status = NavStatus::kFailure;
     } else {
       result_.status = NavStatus::kMismatch;
@@ -152,8 +153,14 @@ class LocalizerImpl final : public Localizer {
   }
 
   void Initialize(double stamp) {
+    // Only odometry knows the motion here (the pose history is empty).
+    const Eigen::Vector3d twist = motion_.Twist(stamp);
     points_.clear();
-    for (const Detection& d : detections_) points_.push_back(d.p_lidar);
+    for (const Detection& d : detections_) {
+      points_.push_back(options_.motion.deskew == DeskewMode::kPerBeam
+                            ? DeskewToEnd(d.p_lidar, d.time, stamp, twist, T_vehicle_lidar_)
+                            : d.p_lidar);
+    }
     const InitResult init = initializer_.Run(points_);
     last_init_ = init.outcome;
     if (init.outcome == InitOutcome::kLocked) {

@@ -1,0 +1,211 @@
+// The localizer end to end on exact synthetic scans (synthetic_scan.h).
+#include "reflo/core/localizer.h"
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include <gtest/gtest.h>
+
+#include "synthetic_scan.h"
+
+namespace reflo {
+namespace {
+
+using testing::HallMap;
+using testing::MakeScan;
+using testing::SyntheticScanner;
+
+std::unique_ptr<Localizer> MakeLocalizer(const ReflectorMap& map, const LocalizerOptions& options = {},
+                                         const Pose2& T_vehicle_lidar = Pose2()) {
+  auto l = Localizer::Create(options, map, nullptr, T_vehicle_lidar);
+  EXPECT_TRUE(l.ok()) << l.status().message();
+  return l.ok() ? std::move(*l) : nullptr;
+}
+
+double PosError(const Pose2& a, const Pose2& b) { return (a.translation() - b.translation()).norm(); }
+
+TEST(LocalizerTest, StaticScanLocksAndTracks) {
+  const ReflectorMap map = HallMap();
+  auto loc = MakeLocalizer(map);
+  ASSERT_TRUE(loc);
+  SyntheticScanner scanner;
+  const Pose2 truth(7.0, 4.0, 0.6);
+  for (int i = 0; i < 5; ++i) {
+    const Scan scan = MakeScan(scanner, map, truth, Eigen::Vector3d::Zero(), 100.0 + 0.05 * i);
+    const LocalizationResult& r = loc->Process(scan);
+    ASSERT_TRUE(IsLocalized(r.status)) << "scan " << i << " status " << int(r.status) << " detected " << r.detected;
+    // Exact geometry, no noise: measured < 1 mm; margin 2 mm for the beam quantisation.
+    EXPECT_LT(PosError(r.T_map_vehicle, truth), 0.003) << i;
+    EXPECT_LT(std::abs(NormalizeAngle(r.T_map_vehicle.theta - truth.theta)), 0.002);
+    EXPECT_GE(r.matched, 8);
+    EXPECT_EQ(r.stamp, scan.EndTime());
+  }
+}
+
+TEST(LocalizerTest, MountIsAppliedToOutputs) {
+  const ReflectorMap map = HallMap();
+  const Pose2 T_vehicle_lidar(0.5, 0.1, 0.2);
+  auto loc = MakeLocalizer(map, {}, T_vehicle_lidar);
+  ASSERT_TRUE(loc);
+  SyntheticScanner scanner;
+  scanner.T_vehicle_lidar = T_vehicle_lidar;
+  const Pose2 truth(9.0, 3.0, -1.0);
+  const LocalizationResult& r = loc->Process(MakeScan(scanner, map, truth, Eigen::Vector3d::Zero(), 5.0));
+  ASSERT_TRUE(IsLocalized(r.status));
+  EXPECT_LT(PosError(r.T_map_vehicle, truth), 0.003);
+  EXPECT_LT(std::abs(NormalizeAngle(r.T_map_vehicle.theta - truth.theta)), 0.002);
+}
+
+TEST(LocalizerTest, RotatingVehicleTracksWithDeskew) {
+  const ReflectorMap map = HallMap();
+  SyntheticScanner scanner;
+  const Eigen::Vector3d twist(1.4, 0.0, 1.4);  // the paper's 1.4 rad/s turn
+  for (DeskewMode mode : {DeskewMode::kPerBeam, DeskewMode::kOff}) {
+    LocalizerOptions options;
+    options.motion.deskew = mode;
+    auto loc = MakeLocalizer(map, options);
+    ASSERT_TRUE(loc);
+    loc->SetPose(Pose2(6.0, 3.0, 0.0), 10.0);
+    // Wheel odometry tells the motion model the twist from the first scan on.
+    for (int k = 0; k <= 100; ++k) loc->AddOdometry(OdomSample{10.0 + 0.01 * k, twist.x(), twist.z()});
+    Pose2 T = Pose2(6.0, 3.0, 0.0);
+    double max_err = 0.0;
+    int localized = 0;
+    for (int i = 0; i < 20; ++i) {
+      const double t0 = 10.0 + 0.05 * i;
+      const Scan scan = MakeScan(scanner, map, T, twist, t0);
+      const Pose2 truth = T * ExpSE2(twist, scan.EndTime() - t0);
+      const LocalizationResult& r = loc->Process(scan);
+      if (i >= 3) {  // after the velocity estimate has converged
+        if (IsLocalized(r.status)) ++localized;
+        max_err = std::max(max_err, PosError(r.T_map_vehicle, truth));
+      }
+      T = T * ExpSE2(twist, 0.05);
+    }
+    std::printf("deskew %s: max error %.2f mm, %d/17 localized\n", ToString(mode), max_err * 1e3, localized);
+    if (mode == DeskewMode::kPerBeam) {
+      EXPECT_EQ(localized, 17);
+      // Measured 1.7 mm with exact scans (beam quantisation); margin to 5 mm.
+      EXPECT_LT(max_err, 0.005);
+    } else {
+      // Without de-skew the scan is smeared by 4 deg: measured 84 mm.
+      EXPECT_GT(max_err, 0.02);
+    }
+  }
+}
+
+Scan EmptyScan(int n) {
+  Scan s;
+  s.stamp = 1.0;
+  s.angle_min = -kPi;
+  s.angle_increment = 2 * kPi / std::max(1, n);
+  s.time_increment = 0.05 / std::max(1, n);
+  s.ranges.assign(n, 0.0);
+  s.intensities.assign(n, 0.0);
+  return s;
+}
+
+void ExpectSane(const LocalizationResult& r) {
+  EXPECT_TRUE(r.T_map_vehicle.allFinite());
+  EXPECT_TRUE(std::isfinite(r.stamp));
+  EXPECT_TRUE(std::isfinite(r.rms));
+}
+
+TEST(LocalizerTest, BadScansNeverCrashOrNaN) {
+  const ReflectorMap map = HallMap();
+  auto loc = MakeLocalizer(map);
+  ASSERT_TRUE(loc);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<Scan> bad;
+  bad.push_back(EmptyScan(0));                 // no beams
+  bad.push_back(EmptyScan(1440));              // no returns
+  Scan s = EmptyScan(1440);
+  s.ranges.assign(1440, 5.0);                  // returns, all-zero intensities
+  bad.push_back(s);
+  s.ranges.assign(1440, nan);                  // NaN ranges
+  s.intensities.assign(1440, 3000);
+  bad.push_back(s);
+  bad.push_back(EmptyScan(1));                 // a single beam
+  s = EmptyScan(1440);
+  s.angle_increment = 1e6;                     // absurd increment
+  bad.push_back(s);
+  s.angle_increment = nan;
+  bad.push_back(s);
+  s = EmptyScan(10);
+  s.intensities.resize(3);                     // size mismatch
+  bad.push_back(s);
+  s = EmptyScan(1440);
+  s.stamp = nan;                               // no clock
+  bad.push_back(s);
+  for (const Scan& scan : bad) {
+    const LocalizationResult& r = loc->Process(scan);
+    ExpectSane(r);
+    EXPECT_EQ(r.status, NavStatus::kNotLocalized);
+  }
+  // And while tracking: mismatch with the prediction, then failure after N.
+  SyntheticScanner scanner;
+  const Pose2 truth(7.0, 4.0, 0.6);
+  ASSERT_TRUE(IsLocalized(loc->Process(MakeScan(scanner, map, truth, Eigen::Vector3d::Zero(), 2.0)).status));
+  LocalizerOptions defaults;
+  for (int i = 0; i < defaults.status.max_consecutive_failures + 2; ++i) {
+    Scan e = EmptyScan(1440);
+    e.stamp = 2.1 + 0.05 * i;
+    const LocalizationResult& r = loc->Process(e);
+    ExpectSane(r);
+    if (i + 1 < defaults.status.max_consecutive_failures) {
+      EXPECT_EQ(r.status, NavStatus::kMismatch) << i;
+      EXPECT_LT(PosError(r.T_map_vehicle, truth), 0.01);  // the (static) prediction
+    } else {
+      EXPECT_EQ(r.status, NavStatus::kFailure) << i;
+    }
+  }
+  // Back in view: global initialization locks again.
+  const LocalizationResult& r = loc->Process(MakeScan(scanner, map, truth, Eigen::Vector3d::Zero(), 3.0));
+  EXPECT_TRUE(IsLocalized(r.status));
+  EXPECT_LT(PosError(r.T_map_vehicle, truth), 0.003);
+}
+
+TEST(LocalizerTest, JumpIsRejected) {
+  const ReflectorMap map = HallMap();
+  auto loc = MakeLocalizer(map);
+  ASSERT_TRUE(loc);
+  SyntheticScanner scanner;
+  ASSERT_TRUE(IsLocalized(loc->Process(MakeScan(scanner, map, Pose2(7, 4, 0.6), Eigen::Vector3d::Zero(), 1.0)).status));
+  // The map is irregular: a scan from 2 m away cannot be associated at the old pose, or is a jump.
+  const LocalizationResult& r = loc->Process(MakeScan(scanner, map, Pose2(7.0, 2.0, 0.6), Eigen::Vector3d::Zero(), 1.05));
+  EXPECT_EQ(r.status, NavStatus::kMismatch);
+  EXPECT_LT(PosError(r.T_map_vehicle, Pose2(7, 4, 0.6)), 0.01);
+}
+
+TEST(LocalizerTest, CreateRejectsBadInput) {
+  LocalizerOptions options;
+  options.matching.gate_sigma = -1;
+  auto l = Localizer::Create(options, HallMap(), nullptr, Pose2());
+  ASSERT_FALSE(l.ok());
+  EXPECT_NE(l.status().message().find("matching.gate_sigma"), std::string::npos);
+  ReflectorMap two = testing::MakeMap({{0, 0}, {1, 0}});
+  EXPECT_FALSE(Localizer::Create({}, two, nullptr, Pose2()).ok());
+  ReflectorMap nan_map = HallMap();
+  nan_map.reflectors[3].position.x() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(Localizer::Create({}, nan_map, nullptr, Pose2()).ok());
+  EXPECT_FALSE(Localizer::Create({}, HallMap(), nullptr, Pose2(std::numeric_limits<double>::infinity(), 0, 0)).ok());
+}
+
+TEST(LocalizerTest, CollinearOnlyMapIsReportedNotGarbage) {
+  const ReflectorMap map = testing::MakeMap({{0, 0}, {1.3, 0}, {3.1, 0}, {4.0, 0}, {6.2, 0}});
+  auto loc = MakeLocalizer(map);
+  ASSERT_TRUE(loc);
+  SyntheticScanner scanner;
+  const Pose2 truth(2.5, 2.0, 0.3);
+  const LocalizationResult& r = loc->Process(MakeScan(scanner, map, truth, Eigen::Vector3d::Zero(), 1.0));
+  ExpectSane(r);
+  if (IsLocalized(r.status)) {
+    EXPECT_EQ(r.geometry, Geometry::kCollinear);
+    EXPECT_EQ(r.status, NavStatus::kNormal);
+    EXPECT_LT(PosError(r.T_map_vehicle, truth), 0.01);
+  }
+}
+
+}  // namespace
+}  // namespace reflo

@@ -1,0 +1,185 @@
+// reflo localize: offline replay, scan log + map(s) -> pose CSV (interfaces.md section 1).
+//
+// Pose CSV columns: stamp,x,y,theta,status,rms,matched (section 6), then the
+// extra columns
+//   detected  reflectors extracted from the scan
+//   vx,vy     m/s, vehicle-frame velocity of the motion model
+//   omega     rad/s, yaw rate of the motion model
+//   cov_xx, cov_yy, cov_tt  variances of x (m^2), y (m^2), theta (rad^2) of
+//             T_map_vehicle from the Gauss-Newton step (0 when there is none)
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gflags/gflags.h>
+
+#include "command.h"
+#include "reflo/config/localizer_config.h"
+#include "reflo/core/localizer.h"
+#include "reflo/io/map_io.h"
+#include "reflo/io/mount_io.h"
+#include "reflo/io/odometry_csv.h"
+#include "reflo/io/pose_csv.h"
+#include "reflo/io/scan_log.h"
+
+DECLARE_string(map);
+DECLARE_string(init_map);
+DECLARE_string(scans);
+DECLARE_string(mount);
+DECLARE_string(config);
+DECLARE_string(odom);
+DECLARE_string(format);
+DECLARE_double(scan_rate_hz);
+DECLARE_string(initial_pose);
+DECLARE_string(poses_out);
+DECLARE_string(can_log);
+DECLARE_string(can_iface);
+DEFINE_bool(print_config, false, "localize: print the effective localizer options as YAML and exit");
+
+namespace reflo::cli {
+namespace {
+
+constexpr const char* kName = "localize";
+
+// "x,y,theta" with three finite numbers and nothing else.
+bool ParsePose(const std::string& text, Pose2* pose) {
+  double v[3];
+  std::stringstream in(text);
+  for (int i = 0; i < 3; ++i) {
+    std::string item;
+    if (!std::getline(in, item, ',')) return false;
+    try {
+      size_t used = 0;
+      v[i] = std::stod(item, &used);
+      if (used != item.size() || !std::isfinite(v[i])) return false;
+    } catch (...) {
+      return false;
+    }
+  }
+  std::string rest;
+  if (std::getline(in, rest)) return false;
+  *pose = Pose2(v[0], v[1], v[2]);
+  return true;
+}
+
+int RunLocalize() {
+  LocalizerOptions options;
+  if (!FLAGS_config.empty()) {
+    StatusOr<LocalizerOptions> loaded = LoadLocalizerConfig(FLAGS_config, options);
+    if (!loaded.ok()) return Fail(kName, loaded.status());
+    options = *loaded;
+  }
+  if (FLAGS_print_config) {
+    std::fputs(DumpLocalizerConfig(options).c_str(), stdout);
+    return 0;
+  }
+  if (FLAGS_map.empty()) return UsageError(kName, "--map=FILE is required");
+  if (FLAGS_scans.empty()) return UsageError(kName, "--scans=FILE is required");
+  if (FLAGS_poses_out.empty()) return UsageError(kName, "--poses_out=FILE is required");
+  if (!(FLAGS_scan_rate_hz > 0.0) || !std::isfinite(FLAGS_scan_rate_hz)) {
+    return UsageError(kName, "--scan_rate_hz must be a positive number");
+  }
+  StatusOr<ScanFormat> format = ParseScanFormat(FLAGS_format);
+  if (!format.ok()) return UsageError(kName, "--format: " + format.status().message());
+  Pose2 initial_pose;
+  const bool has_initial_pose = !FLAGS_initial_pose.empty();
+  if (has_initial_pose && !ParsePose(FLAGS_initial_pose, &initial_pose)) {
+    return UsageError(kName, "--initial_pose must be x,y,theta (three numbers, m, m, rad), got '" +
+                                 FLAGS_initial_pose + "'");
+  }
+
+  StatusOr<ReflectorMap> map = ReadMap(FLAGS_map);
+  if (!map.ok()) return Fail(kName, map.status());
+  std::unique_ptr<ReflectorMap> init_map;
+  if (!FLAGS_init_map.empty()) {
+    StatusOr<ReflectorMap> m = ReadMap(FLAGS_init_map);
+    if (!m.ok()) return Fail(kName, m.status());
+    init_map = std::make_unique<ReflectorMap>(std::move(*m));
+  }
+  Mount mount;
+  if (!FLAGS_mount.empty()) {
+    StatusOr<Mount> m = ReadMount(FLAGS_mount);
+    if (!m.ok()) return Fail(kName, m.status());
+    mount = *m;
+  }
+  std::vector<OdomSample> odometry;
+  if (!FLAGS_odom.empty()) {
+    StatusOr<std::vector<OdomSample>> o = ReadOdometry(FLAGS_odom);
+    if (!o.ok()) return Fail(kName, o.status());
+    odometry = std::move(*o);
+  }
+  ScanReaderOptions reader_options;
+  reader_options.format = *format;
+  reader_options.scan_rate_hz = FLAGS_scan_rate_hz;
+  StatusOr<std::unique_ptr<ScanReader>> reader = ScanReader::Open(FLAGS_scans, reader_options);
+  if (!reader.ok()) return Fail(kName, reader.status());
+
+  StatusOr<std::unique_ptr<Localizer>> localizer =
+      Localizer::Create(options, *map, init_map.get(), mount.T_vehicle_lidar);
+  if (!localizer.ok()) return Fail(kName, localizer.status());
+
+  const std::vector<std::string> extra = {"detected", "vx", "vy", "omega", "cov_xx", "cov_yy", "cov_tt"};
+  StatusOr<std::unique_ptr<PoseCsvWriter>> writer = PoseCsvWriter::Open(FLAGS_poses_out, extra);
+  if (!writer.ok()) return Fail(kName, writer.status());
+
+  // CAN output setup hook (--can_log / --can_iface): create the CanOutput here.
+
+  const auto t0 = std::chrono::steady_clock::now();
+  Scan scan;
+  PoseRecord record;
+  record.extra.resize(extra.size());
+  for (size_t i = 0; i < extra.size(); ++i) record.extra[i].first = extra[i];
+  size_t next_odom = 0;
+  long scans = 0, localized = 0;
+  bool first = true;
+  while (true) {
+    Status s = (*reader)->Next(&scan);
+    if (s.code() == StatusCode::kEndOfData) break;
+    if (!s.ok()) return Fail(kName, s);  // the writer's temporary file is removed: no partial output
+    // Odometry known by the end of this scan, as it would be live.
+    while (next_odom < odometry.size() && odometry[next_odom].stamp <= scan.EndTime()) {
+      (*localizer)->AddOdometry(odometry[next_odom++]);
+    }
+    if (first && has_initial_pose) (*localizer)->SetPose(initial_pose, scan.stamp);
+    first = false;
+    const LocalizationResult& r = (*localizer)->Process(scan);
+    // CAN output hook: publish `r` here.
+    record.stamp = r.stamp;
+    record.T_map_vehicle = r.T_map_vehicle;
+    record.status = r.status;
+    record.rms = r.rms;
+    record.matched = r.matched;
+    record.extra[0].second = r.detected;
+    record.extra[1].second = r.velocity.x();
+    record.extra[2].second = r.velocity.y();
+    record.extra[3].second = r.velocity.z();
+    record.extra[4].second = r.has_covariance ? r.covariance(0, 0) : 0.0;
+    record.extra[5].second = r.has_covariance ? r.covariance(1, 1) : 0.0;
+    record.extra[6].second = r.has_covariance ? r.covariance(2, 2) : 0.0;
+    s = (*writer)->Write(record);
+    if (!s.ok()) return Fail(kName, s);
+    ++scans;
+    if (IsLocalized(r.status)) ++localized;
+  }
+  Status s = (*writer)->Close();
+  if (!s.ok()) return Fail(kName, s);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::fprintf(stderr, "reflo localize: %ld scans, %.1f %% localized (status 1-3), %.0f scans/s replay\n", scans,
+               scans > 0 ? 100.0 * localized / scans : 0.0, seconds > 0 ? scans / seconds : 0.0);
+  return 0;
+}
+
+}  // namespace
+
+// Registered directly: the flag list's commas would split the REFLO_COMMAND macro's arguments.
+static CommandRegistrar localize_registrar(
+    "localize", "offline replay: scan log + map(s) -> pose CSV (+ CAN log)",
+    {"map", "scans", "poses_out", "init_map", "mount", "config", "can_log", "can_iface", "initial_pose", "odom",
+     "format", "scan_rate_hz", "print_config"},
+    RunLocalize);
+
+}  // namespace reflo::cli
