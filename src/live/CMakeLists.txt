@@ -1,5 +1,9 @@
 # Live path: R2000 driver, fake scanner, live pipeline. No Ceres.
-# cpp-httplib is used header-only (no SSL/zlib defines), so only Threads is needed.
+# Debian's cpp-httplib is a compiled library (libcpp-httplib.so) built with
+# OpenSSL/zlib/brotli support; its pkg-config Cflags carry those defines, and
+# they must match the library's class layout, so they are taken as given.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CPPHTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 file(GLOB REFLO_LIVE_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_library(reflo_live STATIC ${REFLO_LIVE_SRCS})
-target_link_libraries(reflo_live PUBLIC reflo_core Threads::Threads)
+target_link_libraries(reflo_live PUBLIC reflo_core Threads::Threads PRIVATE PkgConfig::CPPHTTPLIB)
