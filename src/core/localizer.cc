@@ -57,6 +57,8 @@ class LocalizerImpl final : public Localizer {
         nav_index_(nav_map_, options.matching.grid_cell),
         matcher_(options.matching, &nav_index_, options.extraction.max_detections),
         initializer_(options.init, init_map ? *init_map : nav_map_, options.matching.grid_cell),
+        global_initializer_(init_map ? std::make_unique<Initializer>(options.init, nav_map_, options.matching.grid_cell)
+                                     : nullptr),
         extractor_(options.extraction),
         motion_(options.motion),
         has_init_map_(init_map != nullptr) {
@@ -161,12 +163,23 @@ class LocalizerImpl final : public Localizer {
                             ? DeskewToEnd(d.p_lidar, d.time, stamp, twist, T_vehicle_lidar_)
                             : d.p_lidar);
     }
-    const InitResult init = initializer_.Run(points_);
+    // First initialization: the initialization map (SORLA's workflow), then the
+    // whole navigation map. Lost: the whole navigation map (global).
+    InitResult init;
+    bool from_init_map = false;
+    if (state_ == TrackState::kUninitialized || !global_initializer_) {
+      init = initializer_.Run(points_);
+      from_init_map = has_init_map_;
+    }
+    if (init.outcome != InitOutcome::kLocked && global_initializer_) {
+      init = global_initializer_->Run(points_);
+      from_init_map = false;
+    }
     last_init_ = init.outcome;
     if (init.outcome == InitOutcome::kLocked) {
       Pose2 T_map_vehicle;
       bool ok = Solve(init.T_map_lidar, 1.0, &T_map_vehicle);
-      if (!ok && has_init_map_ && init.rms <= options_.status.normal_rms) {
+      if (!ok && from_init_map && init.rms <= options_.status.normal_rms) {
         // A separate initialization map whose reflectors the navigation map
         // does not hold: the initialization fit is the fix.
         T_map_vehicle = init.T_map_lidar * T_lidar_vehicle_;
@@ -268,7 +281,8 @@ class LocalizerImpl final : public Localizer {
   const Pose2 T_lidar_vehicle_;
   MapIndex nav_index_;
   NavigationMatcher matcher_;
-  Initializer initializer_;
+  Initializer initializer_;                          // the initialization map (or the navigation map)
+  std::unique_ptr<Initializer> global_initializer_;  // the whole navigation map, when an init map is separate
   ReflectorExtractor extractor_;
   MotionModel motion_;
   const bool has_init_map_;
