@@ -35,6 +35,7 @@ const std::vector<std::pair<std::string, Factory>>& Factories() {
       {"mount_turns", [](const ScenarioParams& p) { return internal::MakeMount("mount_turns", p, true); }},
       {"mount_straight", [](const ScenarioParams& p) { return internal::MakeMount("mount_straight", p, false); }},
       {"site", [](const ScenarioParams& p) { return internal::MakeSite(p); }},
+      {"demo", [](const ScenarioParams& p) { return internal::MakeDemo(p); }},
   };
   return kFactories;
 }

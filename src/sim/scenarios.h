@@ -11,6 +11,7 @@ namespace reflo::sim::internal {
 StatusOr<Scenario> MakeInit(int n, const ScenarioParams& params);
 StatusOr<Scenario> MakeCorridor(const std::string& name, const ScenarioParams& params, double default_speed);
 StatusOr<Scenario> MakeDisplaced(const std::string& name, const ScenarioParams& params, double default_mm);
+StatusOr<Scenario> MakeDemo(const ScenarioParams& params);
 StatusOr<Scenario> MakeTurn(const ScenarioParams& params);
 StatusOr<Scenario> MakeRecovery(const ScenarioParams& params);
 StatusOr<Scenario> MakeClutter(const ScenarioParams& params);

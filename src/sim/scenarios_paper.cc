@@ -86,8 +86,10 @@ StatusOr<Scenario> MakeInit(int n, const ScenarioParams& params) {
   sb.AddBox(3.5, -4.5, 5.0, -3.6, 0.7);
   // Nine static vehicle poses spread over the zone, each with every
   // reflector in view and at least 0.4 m from any of them.
-  const double poses[9][3] = {{0.0, 0.0, 0.0},     {-1.0, -0.3, 0.6},  {1.0, -0.8, 1.2},
-                              {-2.2, 0.2, -0.4},   {0.3, -0.2, 2.5},   {-1.4, -1.5, -1.57},
+  // (The line through (-1.744, -0.652) and (-3.850, -1.335) is avoided: one
+  // would hide the other.)
+  const double poses[9][3] = {{0.0, -0.5, 0.0},    {-1.0, -0.3, 0.6},  {1.0, -0.8, 1.2},
+                              {-2.2, 0.2, -0.4},   {0.5, -0.9, 2.5},   {-1.4, -1.5, -1.57},
                               {1.3, 0.1, 3.0},     {-0.4, -1.1, -2.2}, {-2.8, -0.4, 0.9}};
   const double* p = poses[params.position];
   sb.Param("position", params.position);
@@ -116,6 +118,25 @@ StatusOr<Scenario> MakeDisplaced(const std::string& name, const ScenarioParams& 
   DisplaceWorldReflectors(&*s, std::vector<int>(std::begin(kCorridorNavIds), std::end(kCorridorNavIds)),
                           displacement, &rng);
   SceneBuilder(&*s).Param("displacement_m", displacement);
+  return s;
+}
+
+StatusOr<Scenario> MakeDemo(const ScenarioParams& params) {
+  const double displacement = params.displacement.has_value() ? *params.displacement : 0.030;
+  auto s = Corridor("demo", params, 1.4, "reflo demo.");
+  if (!s.ok()) return s;
+  Rng rng(StreamSeed(params.seed, 11));
+  std::vector<int> ids;
+  for (const Reflector& r : s->map.reflectors) ids.push_back(r.id);
+  DisplaceWorldReflectors(&*s, ids, displacement, &rng);
+  s->true_mount.T_vehicle_lidar = Pose2(0.45, -0.08, DegToRad(1.5));
+  s->nominal_mount.T_vehicle_lidar = Pose2(0.45, -0.08, 0.0);
+  SceneBuilder(&*s).Param("displacement_m", displacement);
+  const double speed = params.speed > 0.0 ? params.speed : 1.4;
+  s->description = "reflo demo: the corridor at " + FormatNumber(speed) + " m/s with every reflector " +
+                   FormatNumber(displacement * 1000.0) +
+                   " mm away from its mapped position (random directions) and the LiDAR truly at "
+                   "(0.45 m, -0.08 m, 1.5 deg), nominal (0.45, -0.08, 0).";
   return s;
 }
 
