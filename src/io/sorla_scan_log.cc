@@ -63,7 +63,9 @@ class SorlaScanReader : public ScanReader {
     scan->ranges.clear();
     scan->intensities.clear();
     double first_angle = 0.0, last_angle = 0.0;
+    double last_raw_angle = 0.0;  // as written, for the wrap test
     auto add = [&](const Row& row) {
+      last_raw_angle = row.angle;
       const double a = radians_ ? row.angle : DegToRad(row.angle);
       if (scan->ranges.empty()) first_angle = a;
       last_angle = a;
@@ -80,7 +82,7 @@ class SorlaScanReader : public ScanReader {
       Status s = NextRow(&row);
       if (s.code() == StatusCode::kEndOfData) break;
       if (!s.ok()) return error_ = s;
-      if (IsRevolutionStart(row) && !scan->ranges.empty()) {
+      if (!scan->ranges.empty() && IsRevolutionStart(row, last_raw_angle)) {
         pending_ = row;
         has_pending_ = true;
         break;
@@ -101,9 +103,13 @@ class SorlaScanReader : public ScanReader {
   ScanFormat format() const override { return ScanFormat::kSorla; }
 
  private:
-  bool IsRevolutionStart(const Row& row) const {
-    const double deg = radians_ ? RadToDeg(row.angle) : row.angle;
-    return deg <= -180.0 + kWrapToleranceDeg;
+  // Where the angle wraps back to -180 deg; a backwards jump of more than half
+  // a turn is a wrap too, so that a revolution whose -180 deg beam was lost
+  // (dropped sample) is not merged into the previous one.
+  bool IsRevolutionStart(const Row& row, double previous_angle) const {
+    const double scale = radians_ ? RadToDeg(1.0) : 1.0;
+    const double deg = row.angle * scale;
+    return deg <= -180.0 + kWrapToleranceDeg || previous_angle * scale - deg > 180.0;
   }
 
   Status NextRow(Row* row) {

@@ -134,6 +134,18 @@ TEST(SorlaScanLog, RadianStartWrittenAsMinus314159CountsAsRevolutionStart) {
   EXPECT_EQ(scans[1].size(), 720);
 }
 
+TEST(SorlaScanLog, RevolutionWhoseMinus180BeamWasLostStillSplits) {
+  TempDir dir;
+  const std::string path = WriteText(dir.File("lost.txt"), Revolution(0, 1440, false) +
+                                                               Revolution(1, 1440, false, "\n", 0) +
+                                                               Revolution(2, 1440, false));
+  Status end;
+  const auto scans = ReadAll(path, {}, &end);
+  ASSERT_EQ(scans.size(), 3u) << end.message();
+  EXPECT_EQ(scans[1].size(), 1439);
+  EXPECT_NEAR(scans[1].angle_min, DegToRad(-179.75), 1e-12);
+}
+
 TEST(SorlaScanLog, PartialFirstRevolution) {
   TempDir dir;
   // The capture began at +90 deg: rows until the wrap form the first scan.
