@@ -18,6 +18,7 @@
 #include <gflags/gflags.h>
 
 #include "command.h"
+#include "reflo/can/can_output.h"
 #include "reflo/config/localizer_config.h"
 #include "reflo/core/localizer.h"
 #include "reflo/io/map_io.h"
@@ -127,6 +128,16 @@ int RunLocalize() {
   if (!writer.ok()) return Fail(kName, writer.status());
 
   // CAN output setup hook (--can_log / --can_iface): create the CanOutput here.
+  std::unique_ptr<can::CanOutput> can_output;
+  if (!FLAGS_can_log.empty() || !FLAGS_can_iface.empty()) {
+    can::CanOutputOptions can_options;
+    can_options.candump_path = FLAGS_can_log;
+    can_options.socketcan_iface = FLAGS_can_iface;
+    can_options.sorla.scan_rate_hz = FLAGS_scan_rate_hz;  // settings byte of 0x260
+    StatusOr<std::unique_ptr<can::CanOutput>> created = can::CanOutput::Create(can_options);
+    if (!created.ok()) return Fail(kName, created.status());
+    can_output = std::move(created).value();
+  }
 
   const auto t0 = std::chrono::steady_clock::now();
   Scan scan;
@@ -148,6 +159,7 @@ int RunLocalize() {
     first = false;
     const LocalizationResult& r = (*localizer)->Process(scan);
     // CAN output hook: publish `r` here.
+    if (can_output) can_output->Publish(r);
     record.stamp = r.stamp;
     record.T_map_vehicle = r.T_map_vehicle;
     record.status = r.status;
@@ -164,6 +176,12 @@ int RunLocalize() {
     if (!s.ok()) return Fail(kName, s);
     ++scans;
     if (IsLocalized(r.status)) ++localized;
+  }
+  if (can_output) {
+    // Before the pose CSV: a failed CAN log then leaves no output at all.
+    const Status can_status = can_output->Close();
+    std::fprintf(stderr, "reflo localize: %s\n", can_output->Summary().c_str());
+    if (!can_status.ok()) return Fail(kName, can_status);
   }
   Status s = (*writer)->Close();
   if (!s.ok()) return Fail(kName, s);
