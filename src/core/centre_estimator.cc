@@ -145,8 +145,22 @@ bool PeakBearing(const BeamSample* beams, int count, int peak, double* bearing, 
   *plateau = right - left + 1;
   *flanked = left > 0 && right + 1 < count && beams[left - 1].role == BeamSample::Role::kCore &&
              beams[right + 1].role == BeamSample::Role::kCore;
-  const int lo = std::max(0, left - kGaussianHalfWindow);
-  const int hi = std::min(count - 1, right + kGaussianHalfWindow);
+  // The window covers the whole lit cluster and one beam beyond (paper eq. 5
+  // fits the whole cluster: a noisy or clipped flat top then cannot pull the
+  // vertex towards one flank), and at least +-2 beams around the maximum.
+  int first_core = count, last_core = -1;
+  for (int i = 0; i < count; ++i) {
+    if (beams[i].role != BeamSample::Role::kCore) continue;
+    first_core = std::min(first_core, i);
+    last_core = i;
+  }
+  int lo = left - kGaussianHalfWindow, hi = right + kGaussianHalfWindow;
+  if (last_core >= 0) {
+    lo = std::min(lo, first_core - 1);
+    hi = std::max(hi, last_core + 1);
+  }
+  lo = std::max(0, lo);
+  hi = std::min(count - 1, hi);
   const double a0 = 0.5 * (beams[left].angle + beams[right].angle);
   const double h = count > 1 ? (beams[count - 1].angle - beams[0].angle) / (count - 1) : 1.0;
   if (hi - lo >= 2 && h != 0.0 && std::isfinite(h)) {
@@ -165,10 +179,10 @@ bool PeakBearing(const BeamSample* beams, int count, int peak, double* bearing, 
     }
     if (used >= 3) {
       const Eigen::Vector3d p = A.ldlt().solve(b);
-      const double half_span = 0.5 * (right - left) + 1.0;
       if (p.allFinite() && p(0) < 0.0) {
         const double u_star = -p(1) / (2.0 * p(0));
-        if (std::abs(u_star) <= half_span) {
+        const double u_lo = (beams[lo].angle - a0) / h, u_hi = (beams[hi].angle - a0) / h;
+        if (u_star >= std::min(u_lo, u_hi) && u_star <= std::max(u_lo, u_hi)) {
           *bearing = a0 + u_star * h;
           return true;
         }
@@ -200,11 +214,12 @@ bool EstimateCentre(const BeamSample* beams, int count, int peak, const CentreOp
   int used = 0;
   if (!CentreRange(beams, count, bearing, options, &range, &used)) return false;
   Eigen::Vector2d c = Polar(range, bearing);
-  // A saturated plateau of several equal tops that reaches the cluster's
-  // edge has lost the intensity flank on that side (the vertex is pulled
-  // towards the other flank, 4.8 mrad in extractor_test): the ranges (circle
-  // fit) then give the bearing. With flanks on both sides the log-parabola
-  // measured better (0.5 vs 1.1 mrad at 2 m).
+  // A plateau of equal tops (saturation) that reaches the cluster's edge has
+  // lost the intensity flank on that side and the vertex is pulled to the
+  // other (4.8 mrad in extractor_test's SaturatedPlateau): the ranges (circle
+  // fit) then give the bearing. With dimmer beams on both sides the
+  // whole-cluster log-parabola measured better (reflo_sim, 2 m: 0.50 vs
+  // 1.17 mrad std), so it is kept there.
   const bool saturated = plateau >= kMinSaturatedPlateau && !flanked;
   if ((options.method == CentreMethod::kCircleFit || saturated) && CircleFit(beams, count, options, &c)) {
     range = c.norm();

@@ -72,8 +72,9 @@ SceneOptions NoisyScene() {
 }
 
 TEST(CentreEstimatorTest, MeasureBothMethods) {
-  // Prints the table for the README / report and checks the chosen default
-  // is not worse than the alternative in position RMS.
+  // Prints the table for the README / report. The bounds are on the default
+  // (Gaussian) in the plain scene: measured pos RMS 1.92 / 2.94 / 10.90 /
+  // 20.86 mm at 2 / 5 / 10 / 20 m (seed 7); bounds 1.5x.
   const double ranges[] = {2.0, 5.0, 10.0, 20.0};
   std::printf("method      range  det   range_bias_mm range_std_mm bearing_bias_mrad bearing_std_mrad pos_rms_mm\n");
   SceneOptions saturated = NoisyScene();
@@ -91,6 +92,11 @@ TEST(CentreEstimatorTest, MeasureBothMethods) {
         SceneOptions sc = scene;
         if (sc.background_range < 0.0) sc.background_range = r + 0.040 - sc.background_range;
         const ErrorStats e = Measure(m, r, sc, 300, 7);
+        if (idx == 1 && m == CentreMethod::kGaussian) {
+          const double bound = r < 3 ? 0.0029 : r < 6 ? 0.0044 : r < 15 ? 0.0164 : 0.0313;
+          EXPECT_LT(e.pos_rms, bound) << "range " << r;
+          EXPECT_LT(std::abs(e.range_bias), r < 15 ? 0.0015 : 0.0075) << "range " << r;
+        }
         std::printf("%-10s %5.1f %4d/%d %12.2f %12.2f %16.3f %16.3f %10.2f\n", ToString(m), r, e.detected, e.trials,
                     e.range_bias * 1e3, e.range_std * 1e3, e.bearing_bias * 1e3, e.bearing_std * 1e3,
                     e.pos_rms * 1e3);
@@ -98,6 +104,105 @@ TEST(CentreEstimatorTest, MeasureBothMethods) {
     }
   }
 }
+
+#if __has_include("reflo/sim/scan_simulator.h")
+}  // namespace
+}  // namespace reflo
+#include "reflo/sim/scan_simulator.h"
+namespace reflo {
+namespace {
+
+// The project's simulator (reflo_sim: its own intensity law, beam footprint,
+// mixed pixels, 5 mm range noise), one static reflector per trial, a room of
+// walls 25 m away as background. Both methods on the same scans.
+void MeasureWithSimulator(double range, int trials, ErrorStats out[2]) {
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> uni(-kPi, kPi);
+  ReflectorExtractor gaussian{ExtractorOptions()};
+  ExtractorOptions circle_options;
+  circle_options.centre_method = CentreMethod::kCircleFit;
+  ReflectorExtractor circle(circle_options);
+  ReflectorExtractor* extractors[2] = {&gaussian, &circle};
+  double sr[2] = {0, 0}, sr2[2] = {0, 0}, sb[2] = {0, 0}, sb2[2] = {0, 0}, sp2[2] = {0, 0};
+  for (int m = 0; m < 2; ++m) out[m] = ErrorStats();
+  std::vector<Detection> dets;
+  for (int t = 0; t < trials; ++t) {
+    const double bearing = uni(rng);
+    sim::Scenario sc;
+    sc.name = "centre_test";
+    Reflector r;
+    r.id = 1;
+    r.position = AtPolar(range, bearing);
+    sc.world.reflectors.push_back(r);
+    const double W = 25.0;
+    const Eigen::Vector2d corners[4] = {{-W, -W}, {W, -W}, {W, W}, {-W, W}};
+    for (int i = 0; i < 4; ++i) {
+      sim::Segment wall;
+      wall.a = corners[i];
+      wall.b = corners[(i + 1) % 4];
+      sc.world.walls.push_back(wall);
+    }
+    sc.map.reflectors = sc.world.reflectors;
+    auto traj = sim::TrajectoryBuilder(Pose2()).Hold(0.06).Build();
+    ASSERT_TRUE(traj.ok());
+    sc.trajectory = *traj;
+    sc.seed = 100 + t;
+    sim::ScanSimulator simulator(sc, 100 + t);
+    Scan scan;
+    PoseRecord truth;
+    ASSERT_TRUE(simulator.Next(&scan, &truth));
+    for (int m = 0; m < 2; ++m) {
+      out[m].trials = trials;
+      extractors[m]->Extract(scan, &dets);
+      if (dets.size() != 1) continue;
+      const double er = dets[0].range - range;
+      const double eb = NormalizeAngle(dets[0].bearing - bearing);
+      sr[m] += er;
+      sr2[m] += er * er;
+      sb[m] += eb;
+      sb2[m] += eb * eb;
+      sp2[m] += (dets[0].p_lidar - r.position).squaredNorm();
+      ++out[m].detected;
+    }
+  }
+  for (int m = 0; m < 2; ++m) {
+    const int n = std::max(1, out[m].detected);
+    out[m].range_bias = sr[m] / n;
+    out[m].range_std = std::sqrt(std::max(0.0, sr2[m] / n - out[m].range_bias * out[m].range_bias));
+    out[m].bearing_bias = sb[m] / n;
+    out[m].bearing_std = std::sqrt(std::max(0.0, sb2[m] / n - out[m].bearing_bias * out[m].bearing_bias));
+    out[m].pos_rms = std::sqrt(sp2[m] / n);
+  }
+}
+
+TEST(CentreEstimatorTest, MeasureBothMethodsOnTheSimulator) {
+  std::printf("reflo_sim   range  det   range_bias_mm range_std_mm bearing_bias_mrad bearing_std_mrad pos_rms_mm\n");
+  const double ranges[] = {2.0, 5.0, 10.0, 20.0};
+
+  for (int i = 0; i < 4; ++i) {
+    ErrorStats e[2];
+    MeasureWithSimulator(ranges[i], 150, e);
+    for (int m = 0; m < 2; ++m) {
+      std::printf("%-10s %5.1f %4d/%d %12.2f %12.2f %16.3f %16.3f %10.2f\n",
+                  ToString(m == 0 ? CentreMethod::kGaussian : CentreMethod::kCircleFit), ranges[i], e[m].detected,
+                  e[m].trials, e[m].range_bias * 1e3, e[m].range_std * 1e3, e[m].bearing_bias * 1e3,
+                  e[m].bearing_std * 1e3, e[m].pos_rms * 1e3);
+
+      EXPECT_GE(e[m].detected, ranges[i] < 15.0 ? e[m].trials : e[m].trials / 2);
+    }
+    // The default must not measure worse than the alternative (equal where
+    // both fall back to the same few-beam estimate).
+    EXPECT_LE(e[0].pos_rms, e[1].pos_rms + 1e-4) << "range " << ranges[i];
+    // Measured (seed 21, 150 trials): pos RMS 2.21 / 3.35 / 6.13 mm at 2 / 5 / 10 m,
+    // range bias <= 0.51 mm, bearing bias <= 0.063 mrad. Bounds 1.5x / 1.5 mm / 0.2 mrad.
+    if (ranges[i] <= 10.0) {
+      EXPECT_LT(e[0].pos_rms, ranges[i] < 3 ? 0.0033 : ranges[i] < 6 ? 0.0050 : 0.0092) << ranges[i];
+      EXPECT_LT(std::abs(e[0].range_bias), 0.0015) << ranges[i];
+      EXPECT_LT(std::abs(e[0].bearing_bias), 0.0002) << ranges[i];
+    }
+  }
+}
+#endif  // reflo_sim
 
 }  // namespace
 }  // namespace reflo
