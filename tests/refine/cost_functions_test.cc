@@ -137,9 +137,11 @@ TEST(CostFunctionsTest, NonholonomicIsZeroOnAnArcAndSeesSideSlip) {
 TEST(AngleManifoldTest, InvariantsHoldNearPi) {
   using namespace ceres;  // NOLINT: the Ceres macro names its matchers unqualified
   const AngleManifold manifold;
-  // Near +-pi but further from it than the numeric-Jacobian step of the Ceres
-  // matchers (at pi itself a finite difference straddles the wrap).
-  const double xs[] = {0.0, 3.0, -3.0, 3.14, -3.14, 3.1415, -3.1415};
+  // Near +-pi, but further from it than the steps of the Ceres matchers'
+  // numeric Plus-Jacobian check (within ~0.01 rad of pi its finite difference
+  // straddles the wrap and measures the jump, not the derivative). The deltas
+  // cross the wrap, so Minus(Plus(x, d), x) == d is checked across it.
+  const double xs[] = {0.0, 3.0, -3.0, 3.1, -3.1};
   const double deltas[] = {0.0, 0.3, -0.3, 1.0};
   const double ys[] = {-3.1, 3.1, 0.5};
   for (double x : xs) {
