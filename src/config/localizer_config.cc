@@ -175,6 +175,7 @@ std::vector<Field> Fields(LocalizerOptions* o) {
       D("status", "good_rms", &st.good_rms),
       D("status", "normal_rms", &st.normal_rms),
       I("status", "max_consecutive_failures", &st.max_consecutive_failures),
+      D("status", "max_position_sigma", &st.max_position_sigma),
   };
 }
 

@@ -5,6 +5,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+
+#include <Eigen/LU>
 
 #include "reflo/core/initializer.h"
 #include "reflo/core/map_index.h"
@@ -79,6 +82,7 @@ class LocalizerImpl final : public Localizer {
     // A scan without a usable clock keeps the previous stamp: never a NaN in the output.
     const double stamp = std::isfinite(end) ? end : result_.stamp;
     extractor_.Extract(scan, &detections_);
+    beam_step_ = std::isfinite(scan.angle_increment) ? std::abs(scan.angle_increment) : 0.0;
     associations_.clear();
     result_.stamp = stamp;
     result_.detected = static_cast<int>(detections_.size());
@@ -256,6 +260,7 @@ class LocalizerImpl final : public Localizer {
         rms = rms_gn;
         result_.has_covariance = true;
         result_.covariance = VehicleCovariance(cov, T, T_lidar_vehicle_);
+        if (!(PositionSigma(T, rms) <= options_.status.max_position_sigma)) return false;
       }
     }
     if (!(rms <= options_.status.normal_rms) || !T.allFinite()) return false;
@@ -275,6 +280,32 @@ class LocalizerImpl final : public Localizer {
     return true;
   }
 
+  // Position 1-sigma of the LiDAR for the matched observations, m. Unlike the
+  // Gauss-Newton covariance it gives each detection its own bearing noise: a
+  // reflector only one or two beams wide has its bearing quantised to the beam
+  // (uniform over a step: step / sqrt(12)) and its range by the radius. Residuals larger than the range
+  // noise scale it up.
+  double PositionSigma(const Pose2& T_map_lidar, double rms) const {
+    Eigen::Matrix3d info = Eigen::Matrix3d::Zero();
+    GaussNewtonOptions gn = options_.refinement;
+    for (size_t k = 0; k < matches_.size(); ++k) {
+      const Detection& d = detections_[matches_[k].detection];
+      const double quantisation = beam_step_ / std::sqrt(12.0) / std::max(1, d.num_beams);
+      gn.sigma_bearing = std::hypot(options_.refinement.sigma_bearing, quantisation);
+      // With one or two beams the hit point may lie anywhere on the front of
+      // the cylinder, so the radius compensation is uncertain by ~R/2.
+      gn.sigma_range = d.num_beams <= 2 ? std::hypot(options_.refinement.sigma_range, 0.5 * reflector_radius_)
+                                        : options_.refinement.sigma_range;
+      Eigen::Vector2d r;
+      Eigen::Matrix<double, 2, 3> J;
+      if (RangeBearingResidual(observations_[k], T_map_lidar, gn, &r, &J)) info += J.transpose() * J;
+    }
+    const Eigen::Matrix2d cov_xy = info.inverse().topLeftCorner<2, 2>();
+    const double scale = std::max(1.0, rms / options_.refinement.sigma_range);
+    const double sigma = std::sqrt(std::max(0.0, cov_xy.trace())) * scale;
+    return std::isfinite(sigma) ? sigma : std::numeric_limits<double>::infinity();
+  }
+
   const LocalizerOptions options_;
   const ReflectorMap nav_map_;
   const Pose2 T_vehicle_lidar_;
@@ -288,6 +319,8 @@ class LocalizerImpl final : public Localizer {
   const bool has_init_map_;
   TrackState state_ = TrackState::kUninitialized;
   int failures_ = 0;
+  double beam_step_ = 0.0;  // rad, |angle_increment| of the current scan
+  const double reflector_radius_ = options_.extraction.reflector_radius;  // m
   Pose2 lost_pose_;
   InitOutcome last_init_ = InitOutcome::kNoHypothesis;
   LocalizationResult result_;

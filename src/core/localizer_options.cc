@@ -72,6 +72,7 @@ Status StatusOptions::Validate() const {
                 good_rms);
   REFLO_REQUIRE(std::isfinite(normal_rms) && normal_rms >= good_rms, "status.normal_rms", ">= good_rms",
                 normal_rms);
+  REFLO_REQUIRE(Positive(max_position_sigma), "status.max_position_sigma", "> 0 m", max_position_sigma);
   REFLO_REQUIRE(max_consecutive_failures >= 1, "status.max_consecutive_failures", ">= 1",
                 max_consecutive_failures);
   return Status::Ok();

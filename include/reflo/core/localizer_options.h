@@ -114,6 +114,11 @@ struct StatusOptions {
   double normal_rms = 0.500;     // m: status 3 at or below; above: mismatch (4)
   // Consecutive mismatches after which the track is lost (status 5).
   int max_consecutive_failures = 10;
+  // A fix whose position 1-sigma (Gauss-Newton covariance, inflated by
+  // rms / refinement.sigma_range when the residuals are larger than the model)
+  // exceeds this is not trusted: few, far reflectors in a narrow cone can have
+  // a small RMS and a pose 0.2 m off (measured in the recovery scenario), m.
+  double max_position_sigma = 0.05;
 
   Status Validate() const;
 };
