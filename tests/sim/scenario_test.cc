@@ -207,3 +207,53 @@ TEST(ScenarioTest, DurationClipsAMovingRun) {
 
 }  // namespace
 }  // namespace reflo::sim
+
+namespace reflo::sim {
+namespace {
+
+double SegmentDistance(const Eigen::Vector2d& p, const Segment& s) {
+  const Eigen::Vector2d e = s.b - s.a;
+  const double u = std::clamp((p - s.a).dot(e) / e.squaredNorm(), 0.0, 1.0);
+  return (s.a + u * e - p).norm();
+}
+
+// The vehicle (reference point and LiDAR) never drives through a wall, rack,
+// pillar or reflector: every trajectory keeps clear of the world.
+TEST(ScenarioTest, TrajectoriesKeepClearOfTheWorld) {
+  for (const std::string& name : ScenarioNames()) {
+    ScenarioParams p;
+    if (name == "site") p.duration_s = 200.0;  // three laps cover both loops
+    auto s = MakeScenario(name, p);
+    ASSERT_TRUE(s.ok());
+    double clearance = 1e9;
+    const double end = s->end_time > 0 ? s->end_time : s->trajectory->end_time();
+    for (double t = s->trajectory->start_time(); t <= end; t += 0.1) {
+      const Pose2 v = s->trajectory->PoseAt(t);
+      for (const Eigen::Vector2d& q : {v.translation(), (v * s->true_mount.T_vehicle_lidar).translation()}) {
+        for (const Segment& w : s->world.walls) clearance = std::min(clearance, SegmentDistance(q, w));
+        for (const Segment& w : s->world.spurious) clearance = std::min(clearance, SegmentDistance(q, w));
+        for (const Pillar& pl : s->world.pillars) clearance = std::min(clearance, (q - pl.center).norm() - pl.radius);
+        for (const Reflector& r : s->world.reflectors) clearance = std::min(clearance, (q - r.position).norm() - r.radius);
+      }
+    }
+    EXPECT_GT(clearance, 0.35) << name;
+    RecordProperty(name + "_clearance_m", std::to_string(clearance));
+  }
+}
+
+// The site's figure-of-eight laps close: the vehicle passes the lap start
+// (8, 15) heading east after every lap.
+TEST(ScenarioTest, SiteLapsClose) {
+  auto s = MakeScenario("site", {});
+  ASSERT_TRUE(s.ok());
+  double closest = 1e9;
+  const double lap_start = 1.0 + 1.2 / 0.8;  // hold + ramp
+  for (double t = lap_start + 40.0; t < 500.0; t += 0.01) {
+    const Pose2 p = s->trajectory->PoseAt(t);
+    if (std::abs(p.x - 8.0) < 0.02 && std::abs(p.theta) < 0.1) closest = std::min(closest, std::abs(p.y - 15.0));
+  }
+  EXPECT_LT(closest, 1e-6);
+}
+
+}  // namespace
+}  // namespace reflo::sim
