@@ -111,7 +111,7 @@ TEST_F(DriverFakeTest, TcpStreamDeliversIdenticalScans) {
 }
 
 TEST_F(DriverFakeTest, UdpStreamDeliversIdenticalScans) {
-  FakeR2000Options o{0, 4.0};  // 4x real time: UDP has no back-pressure
+  FakeR2000Options o = FakeOpts(4.0);  // 4x real time: UDP has no back-pressure
   StartFake(o, 20);
   Connect(DriverOptions(Transport::kUdp));
   ASSERT_TRUE(PollUntil(20, 10.0));
@@ -120,7 +120,7 @@ TEST_F(DriverFakeTest, UdpStreamDeliversIdenticalScans) {
 }
 
 TEST_F(DriverFakeTest, Header60GivesTheSamePoints) {
-  FakeR2000Options o{0, 0.0};
+  FakeR2000Options o = FakeOpts(0.0);
   o.faults.header60 = true;
   StartFake(o, 5);
   Connect(DriverOptions());
@@ -130,7 +130,7 @@ TEST_F(DriverFakeTest, Header60GivesTheSamePoints) {
 }
 
 TEST_F(DriverFakeTest, DroppedAndReorderedPacketsGivePartialScansNeverSplices) {
-  FakeR2000Options o{0, 4.0};
+  FakeR2000Options o = FakeOpts(4.0);
   o.seed = 5;
   o.faults.drop = 0.05;
   o.faults.reorder = 0.05;
@@ -161,7 +161,7 @@ TEST_F(DriverFakeTest, DroppedAndReorderedPacketsGivePartialScansNeverSplices) {
 }
 
 TEST_F(DriverFakeTest, BadMagicGarbageAndTcpTruncationAreSkippedAndCounted) {
-  FakeR2000Options o{0, 0.0};
+  FakeR2000Options o = FakeOpts(0.0);
   o.seed = 9;
   o.faults.bad_magic = 0.02;
   o.faults.garbage = 0.02;
@@ -188,7 +188,7 @@ TEST_F(DriverFakeTest, BadMagicGarbageAndTcpTruncationAreSkippedAndCounted) {
 }
 
 TEST_F(DriverFakeTest, WatchdogExpiryIsDetectedAndTheSessionRebuilt) {
-  FakeR2000Options o{0, 1.0};
+  FakeR2000Options o = FakeOpts(1.0);
   o.faults.watchdog_expiry = true;  // feeds of the first handle are ignored
   StartFake(o, -1);
   Connect(DriverOptions());
@@ -208,7 +208,7 @@ TEST_F(DriverFakeTest, WatchdogExpiryIsDetectedAndTheSessionRebuilt) {
 }
 
 TEST_F(DriverFakeTest, DisconnectAndReconnectWithBackoffLeaksNoHandle) {
-  FakeR2000Options o{0, 1.0};
+  FakeR2000Options o = FakeOpts(1.0);
   o.faults.disconnect_after_s = 0.5;
   o.faults.disconnect_for_s = 1.0;
   StartFake(o, -1);
@@ -226,7 +226,7 @@ TEST_F(DriverFakeTest, DisconnectAndReconnectWithBackoffLeaksNoHandle) {
 }
 
 TEST_F(DriverFakeTest, StatusFlagsAreDecodedAndNewSettingsRereadsParameters) {
-  FakeR2000Options o{0, 0.0};
+  FakeR2000Options o = FakeOpts(0.0);
   o.faults.status_bits = (1u << 2) | (1u << 4) | (1u << 30);
   StartFake(o, 30);
   Connect(DriverOptions());
@@ -254,7 +254,7 @@ TEST_F(DriverFakeTest, MidRunParameterChangeAdaptsThePointCount) {
 }
 
 TEST_F(DriverFakeTest, FasterScanRateIsReportedAndFollowed) {
-  FakeR2000Options o{0, 1.0};
+  FakeR2000Options o = FakeOpts(1.0);
   o.faults.scan_hz = 25.0;
   StartFake(o, -1);
   Connect(DriverOptions());
@@ -277,7 +277,7 @@ TEST_F(DriverFakeTest, UnreachableScannerIsUnavailable) {
 }
 
 TEST_F(DriverFakeTest, HandleRefusedWith240IsAClearError) {
-  FakeR2000Options o{0, 0.0};
+  FakeR2000Options o = FakeOpts(0.0);
   o.faults.http_error = 240;
   StartFake(o, 1);
   auto r = R2000Driver::Connect(DriverOptions(), nullptr, nullptr);

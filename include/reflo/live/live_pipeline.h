@@ -1,0 +1,147 @@
+// The live pipeline of `reflo run`: scans in (from the driver's receive
+// thread) -> localize thread -> send thread (CAN first, then the logs).
+// Hand-offs are bounded: the scan slot holds one scan and the newest wins
+// (older scans are dropped and counted, so the pose never lags); the send
+// queue is bounded too. Latency from a scan's last packet to the return of
+// its CAN publish is measured per scan.
+#ifndef REFLO_LIVE_LIVE_PIPELINE_H_
+#define REFLO_LIVE_LIVE_PIPELINE_H_
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include "reflo/common/status.h"
+#include "reflo/core/localizer.h"
+#include "reflo/live/latency_stats.h"
+#include "reflo/live/scan_assembler.h"
+
+namespace reflo::live {
+
+// Why a delivered scan did (not) reach the localizer. Written to the pose CSV.
+enum class ScanFate : int {
+  kProcessed = 0,
+  kDroppedOverload = 1,  // a newer scan arrived before the localizer was free
+  kDroppedFlags = 2,     // status flags: new settings / invalid data / unstable rotation
+  kDeviceDefect = 3,     // status flag 30: the sensor is not used, status 5
+};
+
+// One delivered scan after the localize stage.
+struct ScanOutcome {
+  AssembledScan scan;             // for --record; empty ranges for overload drops
+  double end_stamp = 0.0;         // s, scanner clock, last beam
+  double host_stamp = 0.0;        // s, host wall clock of the same instant
+  bool partial = false;
+  ScanFate fate = ScanFate::kProcessed;
+  LocalizationResult result;      // detections/associations pointers cleared
+};
+
+// Where the send thread puts things. Called on the send thread only.
+class PipelineSinks {
+ public:
+  virtual ~PipelineSinks() = default;
+  virtual void PublishCan(const LocalizationResult& result) = 0;
+  // Every delivered scan, in order.
+  virtual void Log(const ScanOutcome& outcome) = 0;
+  // The last good pose, at most once per state_period_s.
+  virtual void SaveState(const LocalizationResult& result) = 0;
+};
+
+struct PipelineOptions {
+  size_t send_queue_capacity = 256;  // outcomes waiting for the send thread; beyond: oldest dropped
+  double state_period_s = 1.0;       // s, at most one state save per period
+  double silence_scans = 2.0;        // scan periods without a scan: publish the prediction with status 4
+  double lost_after_s = 1.0;         // s without scans: status 5 on the bus
+  double default_scan_hz = 20.0;     // Hz, before the first scan tells the rate
+  Status Validate() const;
+};
+
+struct PipelineCounters {
+  uint64_t delivered = 0;          // scans submitted
+  uint64_t processed = 0;
+  uint64_t partial = 0;
+  uint64_t dropped_overload = 0;
+  uint64_t dropped_flags = 0;
+  uint64_t defect = 0;
+  uint64_t send_queue_dropped = 0; // log entries lost because the send thread fell behind
+  uint64_t can_cycles = 0;
+  uint64_t can_skipped = 0;        // older results superseded before publishing
+  uint64_t stale_publishes = 0;    // predictions published during silence
+  uint64_t localized = 0;          // processed with status 1..3
+};
+
+class LivePipeline {
+ public:
+  // `localizer` and `sinks` must outlive the pipeline. warm_start: the pose to
+  // SetPose() on the first processed scan.
+  LivePipeline(const PipelineOptions& options, Localizer* localizer, PipelineSinks* sinks,
+               std::optional<Pose2> warm_start = std::nullopt);
+  ~LivePipeline();
+  LivePipeline(const LivePipeline&) = delete;
+  LivePipeline& operator=(const LivePipeline&) = delete;
+
+  void Start();
+  // Thread-safe; never blocks on the localizer.
+  void Submit(AssembledScan&& scan);
+  // Processes what is queued, then stops the threads. Idempotent.
+  void Stop();
+
+  PipelineCounters counters() const;
+  // Latency (last packet -> CAN publish returned) since the last call.
+  LatencySummary TakeLatency();
+  LatencySummary PeekLatency() const;
+
+ private:
+  void LocalizeLoop();
+  void SendLoop();
+  void PushOutcome(ScanOutcome&& outcome, bool can);
+  LocalizationResult Stale(NavStatus status, double stamp) const;
+
+  const PipelineOptions options_;
+  Localizer* localizer_;
+  PipelineSinks* sinks_;
+  std::optional<Pose2> warm_start_;
+
+  // Scan slot (newest wins).
+  mutable std::mutex slot_mu_;
+  std::condition_variable slot_cv_;
+  std::optional<AssembledScan> slot_;
+  std::deque<std::pair<double, double>> dropped_stamps_;  // (end stamp, host stamp), bounded
+  bool stop_ = false;
+
+  // Send queue.
+  struct Item {
+    ScanOutcome outcome;
+    bool can = true;   // publish on CAN (the newest one of a batch is)
+    bool log = true;   // a delivered scan (not a silence prediction)
+    double rx_mono = 0;
+  };
+  mutable std::mutex send_mu_;
+  std::condition_variable send_cv_;
+  std::deque<Item> send_queue_;
+  bool send_stop_ = false;
+
+  // Localize-thread state.
+  LocalizationResult last_;
+  bool have_last_ = false;
+  double last_scan_mono_ = 0;
+  double scan_hz_ = 20.0;
+
+  mutable std::mutex stats_mu_;
+  PipelineCounters counters_;
+  LatencyStats latency_;
+  LatencyStats latency_all_{1 << 14};
+
+  std::thread localize_thread_, send_thread_;
+  bool started_ = false;
+};
+
+}  // namespace reflo::live
+
+#endif  // REFLO_LIVE_LIVE_PIPELINE_H_

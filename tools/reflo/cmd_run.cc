@@ -1,0 +1,329 @@
+// reflo run: live on the vehicle, R2000 scanner -> localizer -> CAN bus
+// (interfaces.md section 1).
+//
+// Threads: receive (this thread: the driver's Poll loop, watchdog fed by the
+// driver's own timer thread), localize and send (LivePipeline). Every
+// --stats_period_s a line reports the latency median (last packet -> CAN
+// frames handed to the sinks) and the drop counters.
+//
+// Pose CSV (--poses_out): stamp,x,y,theta,status,rms,matched (section 6) on
+// the scanner clock, then the extra columns
+//   host_stamp  host wall-clock time (s since the epoch) of the same instant
+//   partial     1 when packets of the scan were missing (their beams: no return)
+//   fate        0 processed, 1 dropped (overload, newest scan won),
+//               2 dropped (status flags), 3 device defect (status 5)
+//   detected    reflectors extracted from the scan
+// Rows of unprocessed scans carry the prediction with status 4 (or the
+// track's own status when it was not localized).
+#include <csignal>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <gflags/gflags.h>
+#include <glog/logging.h>
+
+#include "command.h"
+#include "reflo/can/can_output.h"
+#include "reflo/config/localizer_config.h"
+#include "reflo/core/localizer.h"
+#include "reflo/io/map_io.h"
+#include "reflo/io/mount_io.h"
+#include "reflo/io/pose_csv.h"
+#include "reflo/io/scan_log.h"
+#include "reflo/live/live_pipeline.h"
+#include "reflo/live/net.h"
+#include "reflo/live/r2000_driver.h"
+#include "reflo/live/state_file.h"
+
+DECLARE_string(map);
+DECLARE_string(init_map);
+DECLARE_string(mount);
+DECLARE_string(config);
+DECLARE_string(poses_out);
+DECLARE_string(can_log);
+DECLARE_double(duration_s);
+DEFINE_string(scanner, "", "run: R2000 command interface HOST[:HTTP_PORT] (port default 80)");
+DEFINE_string(transport, "tcp", "run: scan data stream, tcp|udp");
+DEFINE_string(can, "", "run: SocketCAN interface to send the SORLA frames on (e.g. can0)");
+DEFINE_string(record, "", "run: record the raw scans in the native scan log (for reflo refine)");
+DEFINE_string(state_file, "",
+              "run: last good pose, saved once a second and used as a warm start "
+              "(default: <poses_out>.state when --poses_out is given; 'none' disables)");
+DEFINE_double(stats_period_s, 10.0, "run: seconds between the latency / drop-counter lines");
+DEFINE_int32(watchdog_timeout_ms, 10000, "run: scanner watchdog timeout, ms (fed every max(1 s, timeout/4))");
+
+namespace reflo::cli {
+namespace {
+
+constexpr const char* kName = "run";
+volatile std::sig_atomic_t g_stop = 0;
+extern "C" void OnSignal(int) { g_stop = 1; }
+
+bool ParseScanner(const std::string& text, std::string* host, int* port) {
+  *port = 80;
+  const auto colon = text.rfind(':');
+  *host = text.substr(0, colon);
+  if (colon != std::string::npos) {
+    const std::string p = text.substr(colon + 1);
+    if (p.empty() || p.size() > 5 || p.find_first_not_of("0123456789") != std::string::npos) return false;
+    *port = std::stoi(p);
+    if (*port < 1 || *port > 65535) return false;
+  }
+  return !host->empty() && host->find_first_of(" /") == std::string::npos;
+}
+
+class RunSinks : public live::PipelineSinks {
+ public:
+  can::CanOutput* can = nullptr;
+  PoseCsvWriter* poses = nullptr;
+  ScanWriter* record = nullptr;
+  std::string state_path;
+  uint64_t log_errors = 0, record_skipped = 0;
+
+  void PublishCan(const LocalizationResult& r) override {
+    if (can != nullptr) can->Publish(r);
+  }
+  void Log(const live::ScanOutcome& o) override {
+    if (poses != nullptr) {
+      row_.stamp = o.end_stamp;
+      row_.T_map_vehicle = o.result.T_map_vehicle;
+      row_.status = o.result.status;
+      row_.rms = o.result.rms;
+      row_.matched = o.result.matched;
+      row_.extra = {{"host_stamp", o.host_stamp},
+                    {"partial", o.partial ? 1.0 : 0.0},
+                    {"fate", static_cast<double>(o.fate)},
+                    {"detected", static_cast<double>(o.result.detected)}};
+      if (Status s = poses->Write(row_); !s.ok() && log_errors++ == 0) LOG(ERROR) << "pose CSV: " << s.message();
+    }
+    if (record != nullptr && !o.scan.scan.ranges.empty()) {
+      // The native log needs monotonic stamps; a scanner clock reset would break it.
+      if (o.scan.scan.stamp < last_record_stamp_) {
+        ++record_skipped;
+      } else if (Status s = record->Write(o.scan.scan); !s.ok()) {
+        if (log_errors++ == 0) LOG(ERROR) << "record: " << s.message();
+      } else {
+        last_record_stamp_ = o.scan.scan.stamp;
+      }
+    }
+  }
+  void SaveState(const LocalizationResult& r) override {
+    last_good_ = r;
+    have_good_ = true;
+    SaveNow();
+  }
+  void SaveNow() {
+    if (state_path.empty() || !have_good_) return;
+    live::SavedState st{last_good_.stamp, last_good_.T_map_vehicle, last_good_.status};
+    if (Status s = live::SaveState(state_path, st); !s.ok() && state_errors_++ == 0) LOG(ERROR) << s.message();
+  }
+
+ private:
+  PoseRecord row_;
+  double last_record_stamp_ = -1e300;
+  LocalizationResult last_good_;
+  bool have_good_ = false;
+  uint64_t state_errors_ = 0;
+};
+
+std::string StatsLine(const live::PipelineCounters& p, const live::LatencySummary& l,
+                      const live::DriverCounters& d, live::LinkState link) {
+  char buf[768];
+  std::snprintf(buf, sizeof(buf),
+                "latency median %.3f ms p99 %.3f ms max %.3f ms (%zu scans); delivered %llu processed %llu "
+                "localized %llu partial %llu; dropped: overload %llu flags %llu defect %llu send-queue %llu "
+                "can-superseded %llu; stale publishes %llu; link %s, handshakes %llu, silences %llu, "
+                "disconnects %llu, malformed %llu, resyncs %llu, missing packets %llu, out-of-order %llu, "
+                "watchdog feeds %llu (failed %llu)",
+                l.median_s * 1e3, l.p99_s * 1e3, l.max_s * 1e3, l.count,
+                static_cast<unsigned long long>(p.delivered), static_cast<unsigned long long>(p.processed),
+                static_cast<unsigned long long>(p.localized), static_cast<unsigned long long>(p.partial),
+                static_cast<unsigned long long>(p.dropped_overload), static_cast<unsigned long long>(p.dropped_flags),
+                static_cast<unsigned long long>(p.defect), static_cast<unsigned long long>(p.send_queue_dropped),
+                static_cast<unsigned long long>(p.can_skipped), static_cast<unsigned long long>(p.stale_publishes),
+                live::LinkStateName(link), static_cast<unsigned long long>(d.handshakes),
+                static_cast<unsigned long long>(d.silences), static_cast<unsigned long long>(d.disconnects),
+                static_cast<unsigned long long>(d.stream.malformed + d.udp_malformed),
+                static_cast<unsigned long long>(d.stream.resyncs),
+                static_cast<unsigned long long>(d.assembler.missing_packets),
+                static_cast<unsigned long long>(d.assembler.out_of_order),
+                static_cast<unsigned long long>(d.watchdog_feeds),
+                static_cast<unsigned long long>(d.watchdog_feed_failures));
+  return buf;
+}
+
+int RunRun() {
+  // --- command line -----------------------------------------------------
+  std::string host;
+  int http_port = 80;
+  if (FLAGS_scanner.empty()) return UsageError(kName, "--scanner=HOST[:HTTP_PORT] is required");
+  if (!ParseScanner(FLAGS_scanner, &host, &http_port)) {
+    return UsageError(kName, "--scanner='" + FLAGS_scanner + "' is not HOST[:HTTP_PORT] with a port in 1..65535");
+  }
+  StatusOr<live::Transport> transport = live::ParseTransport(FLAGS_transport);
+  if (!transport.ok()) return UsageError(kName, "--transport: " + transport.status().message());
+  if (FLAGS_map.empty()) return UsageError(kName, "--map=FILE is required");
+  if (!std::isfinite(FLAGS_duration_s) || FLAGS_duration_s < 0) {
+    return UsageError(kName, "--duration_s must be a number >= 0 (0: until SIGINT/SIGTERM)");
+  }
+  if (!std::isfinite(FLAGS_stats_period_s) || FLAGS_stats_period_s <= 0) {
+    return UsageError(kName, "--stats_period_s must be a number > 0");
+  }
+  std::string state_path = FLAGS_state_file;
+  if (state_path.empty() && !FLAGS_poses_out.empty()) state_path = FLAGS_poses_out + ".state";
+  if (state_path == "none") state_path.clear();
+
+  // --- inputs -----------------------------------------------------------
+  LocalizerOptions options;
+  if (!FLAGS_config.empty()) {
+    StatusOr<LocalizerOptions> loaded = LoadLocalizerConfig(FLAGS_config, options);
+    if (!loaded.ok()) return Fail(kName, loaded.status());
+    options = *loaded;
+  }
+  StatusOr<ReflectorMap> map = ReadMap(FLAGS_map);
+  if (!map.ok()) return Fail(kName, map.status());
+  std::unique_ptr<ReflectorMap> init_map;
+  if (!FLAGS_init_map.empty()) {
+    StatusOr<ReflectorMap> m = ReadMap(FLAGS_init_map);
+    if (!m.ok()) return Fail(kName, m.status());
+    init_map = std::make_unique<ReflectorMap>(std::move(*m));
+  }
+  Mount mount;
+  if (!FLAGS_mount.empty()) {
+    StatusOr<Mount> m = ReadMount(FLAGS_mount);
+    if (!m.ok()) return Fail(kName, m.status());
+    mount = *m;
+  }
+  StatusOr<std::unique_ptr<Localizer>> localizer =
+      Localizer::Create(options, *map, init_map.get(), mount.T_vehicle_lidar);
+  if (!localizer.ok()) return Fail(kName, localizer.status());
+  std::optional<Pose2> warm_start;
+  if (!state_path.empty()) {
+    StatusOr<live::SavedState> st = live::LoadState(state_path);
+    if (st.ok() && IsLocalized(st->status)) {
+      warm_start = st->T_map_vehicle;
+      LOG(INFO) << "warm start from " << state_path << ": x " << st->T_map_vehicle.x << " y "
+                << st->T_map_vehicle.y << " theta " << st->T_map_vehicle.theta;
+    } else if (!st.ok() && st.status().code() != StatusCode::kNotFound) {
+      LOG(WARNING) << st.status().message() << " (ignored: initializing from scratch)";
+    }
+  }
+
+  // --- scanner ----------------------------------------------------------
+  live::LivePipeline* pipeline_ptr = nullptr;
+  live::R2000DriverOptions driver_options;
+  driver_options.host = host;
+  driver_options.http_port = http_port;
+  driver_options.transport = *transport;
+  driver_options.watchdog_timeout_ms = FLAGS_watchdog_timeout_ms;
+  if (Status s = driver_options.Validate(); !s.ok()) return UsageError(kName, s.message());
+  auto log_fn = [](live::LogLevel level, const std::string& msg) {
+    if (level == live::LogLevel::kInfo) {
+      LOG(INFO) << msg;
+    } else if (level == live::LogLevel::kWarning) {
+      LOG(WARNING) << msg;
+    } else {
+      LOG(ERROR) << msg;
+    }
+  };
+  StatusOr<std::unique_ptr<live::R2000Driver>> driver = live::R2000Driver::Connect(
+      driver_options, log_fn, [&pipeline_ptr](live::AssembledScan&& s) {
+        if (pipeline_ptr != nullptr) pipeline_ptr->Submit(std::move(s));
+      });
+  if (!driver.ok()) return Fail(kName, driver.status());
+
+  // --- outputs (after the scanner: the CAN settings byte needs its rate) ----
+  std::unique_ptr<can::CanOutput> can_output;
+  if (!FLAGS_can.empty() || !FLAGS_can_log.empty()) {
+    can::CanOutputOptions can_options;
+    can_options.candump_path = FLAGS_can_log;
+    can_options.socketcan_iface = FLAGS_can;
+    const double hz = (*driver)->info().scan_frequency_hz;
+    if (hz > 0) can_options.sorla.scan_rate_hz = hz;
+    StatusOr<std::unique_ptr<can::CanOutput>> created = can::CanOutput::Create(can_options);
+    if (!created.ok()) return Fail(kName, created.status());  // the driver releases its handle on destruction
+    can_output = std::move(created).value();
+  }
+  std::unique_ptr<PoseCsvWriter> poses;
+  if (!FLAGS_poses_out.empty()) {
+    auto w = PoseCsvWriter::Open(FLAGS_poses_out, {"host_stamp", "partial", "fate", "detected"});
+    if (!w.ok()) return Fail(kName, w.status());
+    poses = std::move(*w);
+  }
+  std::unique_ptr<ScanWriter> record;
+  if (!FLAGS_record.empty()) {
+    auto w = ScanWriter::Open(FLAGS_record);
+    if (!w.ok()) return Fail(kName, w.status());
+    record = std::move(*w);
+  }
+
+  RunSinks sinks;
+  sinks.can = can_output.get();
+  sinks.poses = poses.get();
+  sinks.record = record.get();
+  sinks.state_path = state_path;
+  live::PipelineOptions pipeline_options;
+  if ((*driver)->info().scan_frequency_hz > 0) pipeline_options.default_scan_hz = (*driver)->info().scan_frequency_hz;
+  live::LivePipeline pipeline(pipeline_options, localizer->get(), &sinks, warm_start);
+  pipeline.Start();
+  pipeline_ptr = &pipeline;
+
+  struct sigaction sa {};
+  sa.sa_handler = OnSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+
+  // --- receive loop -----------------------------------------------------
+  const double t0 = live::MonoNow();
+  double next_stats = t0 + FLAGS_stats_period_s;
+  while (!g_stop) {
+    const double now = live::MonoNow();
+    if (FLAGS_duration_s > 0 && now - t0 >= FLAGS_duration_s) break;
+    (*driver)->Poll(0.05);
+    if (live::MonoNow() >= next_stats) {
+      next_stats += FLAGS_stats_period_s;
+      LOG(INFO) << "run: " << StatsLine(pipeline.counters(), pipeline.TakeLatency(), (*driver)->counters(),
+                                        (*driver)->state());
+      if (poses) poses->Flush();
+    }
+  }
+
+  // --- shutdown: stop output, release the handle, flush logs --------------
+  (*driver)->Close();
+  pipeline_ptr = nullptr;
+  pipeline.Stop();
+  sinks.SaveNow();
+  int exit_code = 0;
+  if (can_output) {
+    const Status s = can_output->Close();
+    LOG(INFO) << "run: " << can_output->Summary();
+    if (!s.ok()) exit_code = Fail(kName, s);
+  }
+  if (record) {
+    if (Status s = record->Close(); !s.ok()) exit_code = Fail(kName, s);
+  }
+  if (poses) {
+    if (Status s = poses->Close(); !s.ok()) exit_code = Fail(kName, s);
+  }
+  const live::PipelineCounters c = pipeline.counters();
+  std::fprintf(stderr, "reflo run: %s%s; %s\n", g_stop ? "stopped by signal, " : "",
+               StatsLine(c, pipeline.PeekLatency(), (*driver)->counters(), (*driver)->state()).c_str(),
+               "handle released");
+  if (sinks.log_errors > 0) std::fprintf(stderr, "reflo run: %llu log write errors\n",
+                                         static_cast<unsigned long long>(sinks.log_errors));
+  return exit_code;
+}
+
+}  // namespace
+
+static CommandRegistrar run_registrar(
+    "run", "live: R2000 scanner -> localizer -> CAN bus",
+    {"scanner", "transport", "map", "init_map", "mount", "config", "can", "can_log", "poses_out", "record",
+     "duration_s", "state_file", "stats_period_s", "watchdog_timeout_ms"},
+    RunRun);
+
+}  // namespace reflo::cli
