@@ -98,6 +98,9 @@ TEST(GarbageInput, DamagedAndRandomFilesNeverCrash) {
         text.resize(1 + rng() % 512);
         for (char& c : text) c = static_cast<char>(rng() % 256);
       }
+      // Unlink first: rewriting a file in place by truncation makes ext4 flush
+      // it on close (auto_da_alloc), which made this test 50x slower.
+      std::remove(path.c_str());
       WriteText(path, text);
       const Status s = ReadAny(path, kind);
       ++total;

@@ -272,9 +272,10 @@ TEST(SorlaScanLog, StreamingMemoryDoesNotGrowWithTheLog) {
   int n = 50;
   while ((*reader)->Next(&s).ok()) ++n;
   const long growth_kb = PeakRssKb() - before_kb;
+  std::printf("peak RSS growth while streaming: %ld kB\n", growth_kb);
   EXPECT_EQ(n, kRevs);
   // 720,000 rows (~13 MB of text, ~11 MB as scans); measured growth for the
-  // last 950 revolutions: 0 kB. Bound: 1 MB.
+  // last 950 revolutions: 0 kB (Release), 32 kB (ASan). Bound: 1 MB.
   EXPECT_LT(growth_kb, 1024) << "peak RSS grew by " << growth_kb << " kB";
 }
 
