@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "reflo/can/quantize.h"
 #include "reflo/io/atomic_file.h"
 
 namespace reflo::can {
@@ -74,11 +75,9 @@ CandumpLine Bad(std::string* error, const char* what) {
 }  // namespace
 
 size_t FormatCandumpLine(const CanFrame& frame, double stamp, const char* iface, char* buf, size_t size) {
-  // Whole microseconds first so that x.9999996 carries into the seconds.
-  long long us = 0;
-  if (std::isfinite(stamp) && stamp > 0.0) us = std::llround(std::fmin(stamp, 9.2e12) * 1e6);
-  int n = std::snprintf(buf, size, "(%010lld.%06lld) %s %03X#", us / 1000000, us % 1000000, iface,
-                        static_cast<unsigned>(frame.id & kMaxStandardId));
+  const SplitStamp t = SplitMicroseconds(stamp, int64_t{9999999999});
+  int n = std::snprintf(buf, size, "(%010lld.%06d) %s %03X#", static_cast<long long>(t.seconds), t.microseconds,
+                        iface, static_cast<unsigned>(frame.id & kMaxStandardId));
   if (n < 0 || static_cast<size_t>(n) >= size) return 0;
   size_t len = static_cast<size_t>(n);
   const int dlc = frame.dlc > kMaxDlc ? kMaxDlc : frame.dlc;

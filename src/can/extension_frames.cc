@@ -111,11 +111,10 @@ CanFrame EncodeTimestampFrame(uint32_t id, double stamp, uint8_t counter, bool* 
   CanFrame f;
   f.id = id;
   f.dlc = 8;
-  // Whole microseconds first, so that 0.9999996 s carries into the seconds.
-  constexpr int64_t kMaxUs = int64_t{0xFFFFFFFF} * 1000000 + 999999;
-  const int64_t us = Field(stamp, 1e6, 0, kMaxUs, clamped);
-  PutUint32Be(static_cast<uint32_t>(us / 1000000), &f.data[0]);
-  PutUint24Be(static_cast<uint32_t>(us % 1000000), &f.data[4]);
+  const SplitStamp t = SplitMicroseconds(stamp, int64_t{0xFFFFFFFF});
+  if (clamped != nullptr && t.outcome != QuantizeOutcome::kInRange) *clamped = true;
+  PutUint32Be(static_cast<uint32_t>(t.seconds), &f.data[0]);
+  PutUint24Be(static_cast<uint32_t>(t.microseconds), &f.data[4]);
   f.data[7] = counter;
   return f;
 }

@@ -1,6 +1,8 @@
 #include "reflo/can/quantize.h"
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 #include "reflo/core/pose2.h"
 
@@ -45,6 +47,42 @@ Quantized HeadingToCentiDegrees(double theta_rad) {
   if (c > 18000) c -= 36000;
   q.value = c;
   return q;
+}
+
+SplitStamp SplitMicroseconds(double stamp, int64_t max_seconds) {
+  SplitStamp out;
+  if (!std::isfinite(stamp)) {
+    out.outcome = QuantizeOutcome::kNotFinite;
+    return out;
+  }
+  if (stamp < 0.0) {
+    out.outcome = QuantizeOutcome::kClamped;
+    return out;
+  }
+  if (stamp >= static_cast<double>(max_seconds) + 1.0) {
+    out.seconds = max_seconds;
+    out.microseconds = 999999;
+    out.outcome = QuantizeOutcome::kClamped;
+    return out;
+  }
+  double whole = std::floor(stamp);
+  // stamp - whole is exact in double; printf rounds that exact value the way
+  // it rounds the whole stamp, so ties agree digit for digit ("0.345678" or "1.000000").
+  char digits[32];
+  std::snprintf(digits, sizeof(digits), "%.6f", stamp - whole);
+  int64_t us = (digits[0] - '0') * 1000000 + std::atoi(digits + 2);
+  if (us >= 1000000) {
+    whole += 1.0;
+    us -= 1000000;
+  }
+  out.seconds = static_cast<int64_t>(whole);
+  out.microseconds = static_cast<int32_t>(us);
+  if (out.seconds > max_seconds) {
+    out.seconds = max_seconds;
+    out.microseconds = 999999;
+    out.outcome = QuantizeOutcome::kClamped;
+  }
+  return out;
 }
 
 }  // namespace reflo::can

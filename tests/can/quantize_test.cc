@@ -1,6 +1,7 @@
 #include "reflo/can/quantize.h"
 
 #include <cmath>
+#include <cstdio>
 #include <cstdint>
 #include <limits>
 
@@ -86,6 +87,45 @@ TEST(HeadingTest, NotFinite) {
   EXPECT_EQ(q.outcome, QuantizeOutcome::kNotFinite);
   EXPECT_EQ(HeadingToCentiDegrees(std::numeric_limits<double>::infinity()).outcome,
             QuantizeOutcome::kNotFinite);
+}
+
+}  // namespace
+}  // namespace reflo::can
+
+namespace reflo::can {
+namespace {
+
+TEST(SplitMicrosecondsTest, AgreesWithPrintfSixDecimals) {
+  // The pose CSV prints stamps with %.6f; the candump log must show the same digits.
+  for (double stamp : {1700000000.0499655, 1700000000.049965, 1700000000.9999996, 0.05, 12.3456785, 0.0}) {
+    const SplitStamp t = SplitMicroseconds(stamp, int64_t{9999999999});
+    char mine[64], theirs[64];
+    std::snprintf(mine, sizeof(mine), "%lld.%06d", static_cast<long long>(t.seconds), t.microseconds);
+    std::snprintf(theirs, sizeof(theirs), "%.6f", stamp);
+    EXPECT_STREQ(mine, theirs);
+  }
+  for (int k = 0; k < 2000; ++k) {
+    const double stamp = 1700000000.0 + k * 0.0499655 + 0.0000003;
+    const SplitStamp t = SplitMicroseconds(stamp, int64_t{9999999999});
+    char mine[64], theirs[64];
+    std::snprintf(mine, sizeof(mine), "%lld.%06d", static_cast<long long>(t.seconds), t.microseconds);
+    std::snprintf(theirs, sizeof(theirs), "%.6f", stamp);
+    ASSERT_STREQ(mine, theirs) << k;
+  }
+}
+
+TEST(SplitMicrosecondsTest, EdgeCases) {
+  EXPECT_EQ(SplitMicroseconds(-1.0, 100).outcome, QuantizeOutcome::kClamped);
+  EXPECT_EQ(SplitMicroseconds(-1.0, 100).seconds, 0);
+  EXPECT_EQ(SplitMicroseconds(std::nan(""), 100).outcome, QuantizeOutcome::kNotFinite);
+  const SplitStamp big = SplitMicroseconds(1e12, 100);
+  EXPECT_EQ(big.seconds, 100);
+  EXPECT_EQ(big.microseconds, 999999);
+  EXPECT_EQ(big.outcome, QuantizeOutcome::kClamped);
+  const SplitStamp carry = SplitMicroseconds(99.9999999, 100);
+  EXPECT_EQ(carry.seconds, 100);
+  EXPECT_EQ(carry.microseconds, 0);
+  EXPECT_EQ(carry.outcome, QuantizeOutcome::kInRange);
 }
 
 }  // namespace

@@ -32,6 +32,17 @@ Quantized Quantize(double value, double units_per_si, int64_t lo, int64_t hi);
 // after rounding (so -179.996 deg is sent as +18000). NaN -> 0 (kNotFinite).
 Quantized HeadingToCentiDegrees(double theta_rad);
 
+// A time stamp as whole seconds and microseconds, rounded exactly as
+// printf("%.6f") rounds it, so that the candump log and the timestamp frame
+// show the same digits as the pose CSV. Negative -> 0 (kClamped), not
+// finite -> 0 (kNotFinite); seconds above max_seconds clamp.
+struct SplitStamp {
+  int64_t seconds = 0;
+  int32_t microseconds = 0;  // 0..999999
+  QuantizeOutcome outcome = QuantizeOutcome::kInRange;
+};
+SplitStamp SplitMicroseconds(double stamp, int64_t max_seconds);
+
 }  // namespace reflo::can
 
 #endif  // REFLO_CAN_QUANTIZE_H_
