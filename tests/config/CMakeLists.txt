@@ -1,0 +1,1 @@
+reflo_add_test(config_localizer_config_test SOURCES localizer_config_test.cc LIBS reflo_config reflo_core)
