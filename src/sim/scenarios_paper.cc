@@ -184,12 +184,13 @@ StatusOr<Scenario> MakeTurn(const ScenarioParams& params) {
 StatusOr<Scenario> MakeRecovery(const ScenarioParams& params) {
   Scenario s = BaseScenario("recovery", params);
   SceneBuilder sb(&s);
-  const double speed = params.speed > 0.0 ? params.speed : 1.5;
+  const double speed = params.speed > 0.0 ? params.speed : 2.0;
   sb.Param("speed", speed);
   sb.Param("cycles", 10.0);
-  // The 11.4 m x 6 m area with reflectors on its walls; a 2 m wide corridor
-  // leaves its right wall. Reflectors are placed so that none is visible from
-  // the far end of the corridor (its walls block them).
+  // The 11.4 m x 6 m area with reflectors on its walls; a 2 m wide, 15 m long
+  // corridor leaves its right wall. Through the 2 m opening the area's
+  // reflectors stay in view up to about 16.5 m; beyond that the corridor
+  // walls hide all of them (the vehicle goes to 23 m).
   const double top = 2.95, bottom = -2.95;
   int id = 1;
   for (double x : {1.5, 4.5, 7.5, 10.5}) sb.AddReflector(id++, x, top, x < 5.0);
@@ -199,14 +200,14 @@ StatusOr<Scenario> MakeRecovery(const ScenarioParams& params) {
   sb.AddReflector(id++, 11.35, 2.0);
   sb.AddReflector(id++, 11.35, -2.0);
   sb.MakeInitMapFromFlags();
-  sb.AddPolygon({0.0, -3.0, 11.4, -3.0, 11.4, -1.0, 21.4, -1.0, 21.4, 1.0, 11.4, 1.0, 11.4, 3.0, 0.0, 3.0}, 0.5);
+  sb.AddPolygon({0.0, -3.0, 11.4, -3.0, 11.4, -1.0, 26.4, -1.0, 26.4, 1.0, 11.4, 1.0, 11.4, 3.0, 0.0, 3.0}, 0.5);
   sb.AddBox(5.0, 2.6, 6.5, 3.0, 0.3);
   TrajectoryBuilder b(Pose2(5.0, 0.0, 0.0));
   b.Hold(1.0);
   for (int cycle = 0; cycle < 10; ++cycle) {
-    DriveStraight(&b, speed, 14.0);  // to x = 19, deep in the corridor
+    DriveStraight(&b, speed, 18.0);  // to x = 23, deep in the corridor
     b.Hold(0.5);
-    DriveStraight(&b, -speed, 14.0);  // reverse back into the area
+    DriveStraight(&b, -speed, 18.0);  // reverse back into the area
     b.Hold(0.5);
   }
   s.description = "Paper Sec. 3.5: the vehicle drives 10 times from a reflector area into a corridor whose walls "

@@ -67,6 +67,23 @@ TEST(ScanSimulatorTest, StaticBeamThroughCylinderCentreReturnsDistanceMinusRadiu
   }
 }
 
+TEST(ScanSimulatorTest, ClockwiseScannerCountsAnglesDownwards) {
+  World w;
+  const double phi = DegToRad(30.0);
+  w.reflectors.push_back(At(1, 6.0 * Eigen::Vector2d(std::cos(phi), std::sin(phi))));
+  Scenario s = Custom(w, {{1.0, 0, 0, 0, 0}}, Pose2());
+  s.scanner.rotation = Rotation::kClockwise;
+  s.scanner.angle_min = kPi;
+  ScanSimulator sim(s, 1);
+  Scan scan;
+  PoseRecord truth;
+  ASSERT_TRUE(sim.Next(&scan, &truth));
+  EXPECT_LT(scan.angle_increment, 0.0);
+  const int k = 600;  // pi - 600 * 0.25 deg = 30 deg
+  EXPECT_NEAR(NormalizeAngle(scan.BeamAngle(k)), phi, 1e-12);
+  EXPECT_NEAR(scan.ranges[k], 5.96, 1e-9);
+}
+
 TEST(ScanSimulatorTest, BeamTimesAndTruthStamps) {
   World w;
   w.reflectors.push_back(At(1, {5.0, 0.0}));
