@@ -22,6 +22,11 @@ int UsageError(const std::string& command, const std::string& message) {
   return 2;
 }
 
+std::vector<std::string>& PositionalArgs() {
+  static std::vector<std::string> args;
+  return args;
+}
+
 bool FlagGiven(const char* name) {
   gflags::CommandLineFlagInfo info;
   return gflags::GetCommandLineFlagInfo(name, &info) && !info.is_default;

@@ -42,6 +42,11 @@ int UsageError(const std::string& command, const std::string& message);
 // True when the flag was given on the command line.
 bool FlagGiven(const char* name);
 
+// A command whose flag list contains kPositionalArgs also accepts arguments
+// that are not flags (e.g. `reflo can-decode FILE`); main() collects them here.
+constexpr const char kPositionalArgs[] = "@args";
+std::vector<std::string>& PositionalArgs();
+
 }  // namespace reflo::cli
 
 #define REFLO_COMMAND_CONCAT_(a, b) a##b

@@ -70,6 +70,12 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (arg.rfind("--", 0) != 0 || arg.size() == 2) {
+      if (!arg.empty() && arg[0] != '-' &&
+          std::find(command->flags.begin(), command->flags.end(), reflo::cli::kPositionalArgs) !=
+              command->flags.end()) {
+        reflo::cli::PositionalArgs().push_back(arg);
+        continue;
+      }
       return reflo::cli::UsageError(name, "unexpected argument '" + arg + "' (flags are --name=value)");
     }
     std::string key = arg.substr(2);
