@@ -12,8 +12,18 @@ namespace reflo {
 
 // Errors name the file and line: duplicate IDs, non-numeric fields, NaN,
 // fewer than 3 reflectors, unknown extension, empty or missing file.
+// YAML: line 1 must be "# reflo-map 1"; unknown keys are errors; `frame` and
+// `reflector_radius` are optional (defaults "map", 0.040 m).
+// .txt: '#' lines are skipped anywhere (the header's count is not trusted);
+// rows "ID x_mm y_mm" with any whitespace, CRLF or LF; radius = 0.040 m.
+// .imk: '#' and ';' comment lines; "globID x_mm y_mm type subtype size_mm
+// [layer ...]": size_mm is taken as the reflector's DIAMETER (NAV350's 80 mm
+// default size matches reflo's 40 mm default radius); columns after size_mm
+// are not used.
 StatusOr<ReflectorMap> ReadMap(const std::string& path);
-// Atomic. .txt writes the five SORLA header lines with the true row count.
+// Atomic. .txt writes the five SORLA header lines with the true row count and
+// integer mm (rounded); it cannot hold per-reflector radius or init flags.
+// .imk cannot be written. Refuses a map the readers would refuse.
 Status WriteMap(const std::string& path, const ReflectorMap& map);
 
 }  // namespace reflo

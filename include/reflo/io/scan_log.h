@@ -23,6 +23,15 @@ struct ScanReaderOptions {
   double legacy_start_stamp = 0.0;        // legacy logs only: stamp of the first revolution, s
 };
 
+// Native logs: a scan with count 0 is accepted (the localizer reports it);
+// stamps may repeat but not go backwards.
+// Legacy logs: leading lines that are not rows of numbers are headers; the
+// unit (radians when every |angle| <= 3.15) is decided from up to the first
+// 8192 rows; a revolution starts at an angle <= -180 deg (+0.01 deg, so a
+// written -3.14159 rad counts) or at a backwards jump of more than half a
+// turn; per revolution: count counted, angle_increment = mean step,
+// time_increment = (1/scan_rate_hz)/count, stamp = legacy_start_stamp +
+// i/scan_rate_hz; distance mm -> m (0, nan, inf = no return).
 class ScanReader {
  public:
   // Errors: missing file / directory / empty file (kNotFound or kInvalidInput).
