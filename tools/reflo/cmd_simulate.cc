@@ -58,8 +58,9 @@ int RunSimulate() {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const int total = sim::ScanCount(*scenario);
   const int written = FLAGS_max_scans > 0 && FLAGS_max_scans < total ? FLAGS_max_scans : total;
-  std::printf("simulate: %s seed %d: %d scans, %zu map reflectors -> %s (%.2f s)\n", scenario->name.c_str(),
-              FLAGS_seed, written, scenario->map.reflectors.size(), FLAGS_out_dir.c_str(), seconds);
+  std::printf("simulate: %s seed %d: %d scans, %zu map reflectors -> %s (%.2f s wall, %.0f scans/s)\n",
+              scenario->name.c_str(), FLAGS_seed, written, scenario->map.reflectors.size(), FLAGS_out_dir.c_str(),
+              seconds, seconds > 0.0 ? written / seconds : 0.0);
   return 0;
 }
 
