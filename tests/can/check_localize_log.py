@@ -1,0 +1,129 @@
+#!/usr/bin/python3
+"""End to end: `reflo localize --can_log` on a simulated corridor run.
+
+The candump log is read by python-can, decoded with calib/reflo.dbc by
+canmatrix, and compared with the pose CSV of the same run: status exact,
+x/y within half a millimetre, heading within half of 0.01 deg, stamps within
+a microsecond. can-utils' log2asc converts the log with exit 0 and no error
+text, and `reflo can-decode` reads it back into the same poses.
+
+Exit 77 (CTest SKIP_RETURN_CODE) only when python-can or canmatrix is missing.
+"""
+import argparse
+import csv
+import math
+import os
+import subprocess
+import sys
+
+try:
+    import can
+    import canmatrix
+    import canmatrix.formats
+except ImportError as e:  # pragma: no cover
+    print("SKIP: /usr/bin/python3 lacks python-can or canmatrix: %s" % e)
+    sys.exit(77)
+
+FAILURES = []
+
+
+def check(cond, what):
+    if not cond:
+        FAILURES.append(what)
+
+
+def run(cmd):
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode != 0:
+        print("FAIL: %s exited %d\n%s%s" % (" ".join(cmd), r.returncode, r.stdout, r.stderr))
+        sys.exit(1)
+    return r
+
+
+def angle_diff_deg(a, b):
+    return abs((a - b + 180.0) % 360.0 - 180.0)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--reflo", required=True)
+    ap.add_argument("--dbc", required=True)
+    ap.add_argument("--workdir", required=True)
+    ap.add_argument("--scenario", default="corridor_1.4")
+    ap.add_argument("--max_scans", default="40")
+    a = ap.parse_args()
+    os.makedirs(a.workdir, exist_ok=True)
+    sim = os.path.join(a.workdir, "sim")
+    poses = os.path.join(a.workdir, "poses.csv")
+    log = os.path.join(a.workdir, "can.log")
+    run([a.reflo, "simulate", "--scenario=" + a.scenario, "--out_dir=" + sim, "--max_scans=" + a.max_scans])
+    cmd = [a.reflo, "localize", "--map=" + os.path.join(sim, "map.yaml"), "--scans=" + os.path.join(sim, "scans.log"),
+           "--poses_out=" + poses, "--can_log=" + log]
+    if os.path.exists(os.path.join(sim, "init_map.yaml")):
+        cmd.append("--init_map=" + os.path.join(sim, "init_map.yaml"))
+    if os.path.exists(os.path.join(sim, "mount.yaml")):
+        cmd.append("--mount=" + os.path.join(sim, "mount.yaml"))
+    run(cmd)
+
+    rows = list(csv.DictReader(open(poses)))
+    msgs = list(can.io.CanutilsLogReader(log))
+    db = canmatrix.formats.loadp_flat(a.dbc)
+    check(len(rows) > 0, "empty pose CSV")
+    check(len(msgs) == 3 * len(rows), "%d frames for %d poses (expected 3 per scan)" % (len(msgs), len(rows)))
+    localized = 0
+    for k, row in enumerate(rows):
+        cycle = msgs[3 * k:3 * k + 3]
+        if len(cycle) < 3:
+            break
+        ids = [m.arbitration_id for m in cycle]
+        check(ids == [0x260, 0x245, 0x244], "scan %d frame order %s" % (k, [hex(i) for i in ids]))
+        if ids != [0x260, 0x245, 0x244]:
+            continue
+        stamp = float(row["stamp"])
+        for m in cycle:
+            check(abs(m.timestamp - stamp) <= 1.5e-6, "scan %d stamp %.6f vs CSV %.6f" % (k, m.timestamp, stamp))
+            check(not m.is_extended_id and m.dlc == len(m.data), "scan %d frame kind" % k)
+        d = [{n: float(s.phys_value) for n, s in db.frame_by_id(canmatrix.ArbitrationId(m.arbitration_id))
+              .decode(bytes(m.data)).items()} for m in cycle]
+        status = int(row["status"])
+        check(d[0]["NavStatus"] == status, "scan %d status %s vs %d" % (k, d[0]["NavStatus"], status))
+        check(d[0]["DeviceId"] == 5 and d[0]["OutputMode"] == 1 and d[0]["Settings"] == 1, "scan %d status bytes" % k)
+        if status == 0:
+            check(d[1]["X"] == 0 and d[1]["Y"] == 0 and d[2]["Theta"] == 0, "scan %d: status 0 with a pose" % k)
+            continue
+        if 1 <= status <= 3:
+            localized += 1
+        # Resolution 1 mm and 0.01 deg: half a step, plus the CSV's own rounding (1e-6 m, 1e-7 rad).
+        check(abs(d[1]["X"] - float(row["x"])) <= 0.0005 + 1e-6, "scan %d X %s vs %s" % (k, d[1]["X"], row["x"]))
+        check(abs(d[1]["Y"] - float(row["y"])) <= 0.0005 + 1e-6, "scan %d Y %s vs %s" % (k, d[1]["Y"], row["y"]))
+        theta_deg = math.degrees(float(row["theta"]))
+        check(angle_diff_deg(d[2]["Theta"], theta_deg) <= 0.005 + 1e-5,
+              "scan %d Theta %s vs %s deg" % (k, d[2]["Theta"], theta_deg))
+    check(localized > 0, "no localized scan in the run: the comparison would be empty")
+
+    asc = log + ".asc"
+    r = subprocess.run(["log2asc", "-I", log, "-O", asc, "can0"], capture_output=True, text=True)
+    check(r.returncode == 0, "log2asc exit %d" % r.returncode)
+    check(r.stdout.strip() == "" and r.stderr.strip() == "", "log2asc complained: %r %r" % (r.stdout, r.stderr))
+    n = sum(1 for l in open(asc).read().splitlines() if " Rx " in l) if os.path.exists(asc) else 0
+    check(n == len(msgs), "log2asc wrote %d frames of %d" % (n, len(msgs)))
+
+    back = os.path.join(a.workdir, "decoded.csv")
+    run([a.reflo, "can-decode", log, "--poses_out=" + back])
+    back_rows = list(csv.DictReader(open(back)))
+    check(len(back_rows) == len(rows), "can-decode gave %d rows for %d" % (len(back_rows), len(rows)))
+    for k, (b, row) in enumerate(zip(back_rows, rows)):
+        check(b["stamp"] == row["stamp"], "can-decode row %d stamp %s vs %s" % (k, b["stamp"], row["stamp"]))
+        check(b["status"] == row["status"], "can-decode row %d status" % k)
+        if row["status"] != "0":
+            check(abs(float(b["x"]) - float(row["x"])) <= 0.0005 + 1e-6, "can-decode row %d x" % k)
+            check(abs(float(b["y"]) - float(row["y"])) <= 0.0005 + 1e-6, "can-decode row %d y" % k)
+
+    for f in FAILURES[:30]:
+        print("FAIL:", f)
+    print("%d scans compared, %d localized, %d failures" % (len(rows), localized, len(FAILURES)))
+    return 1 if FAILURES else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
