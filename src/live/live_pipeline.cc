@@ -62,8 +62,8 @@ void LivePipeline::Submit(AssembledScan&& scan) {
       // The localizer is still busy: the newest scan wins.
       std::lock_guard<std::mutex> s(stats_mu_);
       ++counters_.dropped_overload;
-      if (dropped_stamps_.size() < kMaxDroppedKept) {
-        dropped_stamps_.emplace_back(slot_->scan.EndTime(), slot_->scan.EndTime() + slot_->host_minus_scanner);
+      if (dropped_.size() < kMaxDroppedKept) {
+        dropped_.push_back(std::move(*slot_));
       } else {
         ++counters_.send_queue_dropped;
       }
@@ -116,7 +116,7 @@ void LivePipeline::PushOutcome(ScanOutcome&& outcome, bool can) {
 }
 
 void LivePipeline::LocalizeLoop() {
-  std::vector<std::pair<double, double>> dropped;
+  std::deque<AssembledScan> dropped;
   for (;;) {
     std::optional<AssembledScan> scan;
     {
@@ -126,8 +126,8 @@ void LivePipeline::LocalizeLoop() {
       if (slot_) {
         scan = std::move(slot_);
         slot_.reset();
-        dropped.assign(dropped_stamps_.begin(), dropped_stamps_.end());
-        dropped_stamps_.clear();
+        dropped.swap(dropped_);
+        dropped_.clear();
       } else if (stop_) {
         break;
       }
@@ -151,14 +151,17 @@ void LivePipeline::LocalizeLoop() {
       ++counters_.stale_publishes;
       continue;
     }
-    for (const auto& [end_stamp, host_stamp] : dropped) {
+    for (AssembledScan& d : dropped) {
       ScanOutcome o;
-      o.end_stamp = end_stamp;
-      o.host_stamp = host_stamp;
+      o.end_stamp = d.scan.EndTime();
+      o.host_stamp = o.end_stamp + d.host_minus_scanner;
+      o.partial = d.partial;
       o.fate = ScanFate::kDroppedOverload;
-      o.result = Stale(NavStatus::kMismatch, end_stamp);
+      o.result = Stale(NavStatus::kMismatch, o.end_stamp);
+      o.scan = std::move(d);
       PushOutcome(std::move(o), false);
     }
+    dropped.clear();
     AssembledScan& s = *scan;
     if (s.scan_frequency_hz > 0) scan_hz_ = s.scan_frequency_hz;
     last_scan_mono_ = MonoNow();

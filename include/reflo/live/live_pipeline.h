@@ -34,7 +34,7 @@ enum class ScanFate : int {
 
 // One delivered scan after the localize stage.
 struct ScanOutcome {
-  AssembledScan scan;             // for --record; empty ranges for overload drops
+  AssembledScan scan;             // the delivered scan (for --record)
   double end_stamp = 0.0;         // s, scanner clock, last beam
   double host_stamp = 0.0;        // s, host wall clock of the same instant
   bool partial = false;
@@ -112,7 +112,7 @@ class LivePipeline {
   mutable std::mutex slot_mu_;
   std::condition_variable slot_cv_;
   std::optional<AssembledScan> slot_;
-  std::deque<std::pair<double, double>> dropped_stamps_;  // (end stamp, host stamp), bounded
+  std::deque<AssembledScan> dropped_;  // overload-dropped scans (bounded): CSV rows and --record
   bool stop_ = false;
 
   // Send queue.

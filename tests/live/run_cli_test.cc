@@ -1,0 +1,335 @@
+// End to end with the real binary: in-process fake scanner (fed from a
+// simulated scan log) -> `reflo run` -> pose CSV + candump log, compared with
+// the simulator's truth; faults, reconnects, signals and bad command lines.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "live_test_util.h"
+#include "reflo/io/pose_csv.h"
+#include "reflo/io/scan_log.h"
+#include "reflo/live/fake_r2000.h"
+#include "reflo/sim/scenario.h"
+#include "reflo/sim/write_scenario.h"
+
+namespace reflo::live {
+namespace {
+
+struct Proc {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string TempDir(const std::string& name) {
+  const std::string dir = ::testing::TempDir() + "/reflo_live_" + name + "_" + std::to_string(::getpid());
+  std::system(("rm -rf '" + dir + "' && mkdir -p '" + dir + "'").c_str());
+  return dir;
+}
+
+// Starts REFLO_BINARY with args, stdout/stderr to files in dir; returns the pid.
+pid_t Spawn(const std::vector<std::string>& args, const std::string& dir) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    freopen((dir + "/stdout").c_str(), "w", stdout);
+    freopen((dir + "/stderr").c_str(), "w", stderr);
+    std::vector<char*> argv;
+    argv.push_back(const_cast<char*>(REFLO_BINARY));
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(REFLO_BINARY, argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+Proc Wait(pid_t pid, const std::string& dir, double timeout_s) {
+  Proc p;
+  int status = 0;
+  const bool done = testing::WaitFor([&] { return waitpid(pid, &status, WNOHANG) == pid; }, timeout_s);
+  if (!done) {
+    kill(pid, SIGKILL);
+    waitpid(pid, &status, 0);
+  } else if (WIFEXITED(status)) {
+    p.exit_code = WEXITSTATUS(status);
+  }
+  p.out = Slurp(dir + "/stdout");
+  p.err = Slurp(dir + "/stderr");
+  return p;
+}
+
+Proc RunReflo(const std::vector<std::string>& args, const std::string& dir, double timeout_s = 30) {
+  return Wait(Spawn(args, dir), dir, timeout_s);
+}
+
+// A simulated corridor drive: scans.log, map.yaml, mount.yaml, truth.csv.
+std::string Simulate(const std::string& dir, int scans) {
+  sim::ScenarioParams params;
+  auto scenario = sim::MakeScenario("corridor", params);
+  EXPECT_TRUE(scenario.ok());
+  EXPECT_TRUE(sim::WriteScenario(*scenario, dir + "/sim", scans).ok());
+  return dir + "/sim";
+}
+
+std::unique_ptr<FakeR2000> FakeFromLog(const std::string& log, FakeR2000Options o) {
+  auto reader = ScanReader::Open(log);
+  EXPECT_TRUE(reader.ok());
+  std::shared_ptr<ScanReader> r(std::move(*reader));
+  auto fake = std::make_unique<FakeR2000>(o, [r](Scan* s) { return r->Next(s); });
+  EXPECT_TRUE(fake->Start().ok());
+  return fake;
+}
+
+struct Accuracy {
+  int rows = 0, localized = 0, compared = 0;
+  double mean_mm = 0, max_mm = 0;
+};
+
+Accuracy Score(const std::string& poses, const std::string& truth_path) {
+  Accuracy a;
+  auto rows = ReadPoseCsv(poses);
+  auto truth = ReadPoseCsv(truth_path);
+  EXPECT_TRUE(rows.ok()) << rows.status().message();
+  EXPECT_TRUE(truth.ok());
+  if (!rows.ok() || !truth.ok()) return a;
+  std::map<long long, Pose2> by_stamp;
+  for (const auto& t : *truth) by_stamp[std::llround(t.stamp * 1e4)] = t.T_map_vehicle;
+  double sum = 0;
+  for (const auto& r : *rows) {
+    ++a.rows;
+    if (!IsLocalized(r.status)) continue;
+    ++a.localized;
+    auto it = by_stamp.find(std::llround(r.stamp * 1e4));
+    if (it == by_stamp.end()) continue;
+    const double e = std::hypot(r.T_map_vehicle.x - it->second.x, r.T_map_vehicle.y - it->second.y) * 1000.0;
+    sum += e;
+    a.max_mm = std::max(a.max_mm, e);
+    ++a.compared;
+  }
+  if (a.compared > 0) a.mean_mm = sum / a.compared;
+  return a;
+}
+
+FakeR2000Options Rate(double rate) {
+  FakeR2000Options o;
+  o.rate = rate;
+  return o;
+}
+
+std::vector<std::string> RunArgs(int port, const std::string& sim, const std::string& dir, double duration) {
+  return {"run", "--scanner=127.0.0.1:" + std::to_string(port), "--map=" + sim + "/map.yaml",
+          "--mount=" + sim + "/mount.yaml", "--poses_out=" + dir + "/poses.csv", "--can_log=" + dir + "/can.log",
+          "--duration_s=" + std::to_string(duration), "--stats_period_s=1"};
+}
+
+long Counter(const std::string& text, const std::string& name) {
+  // The last "<name> N" in the text.
+  const size_t pos = text.rfind(name + " ");
+  if (pos == std::string::npos) return -1;
+  return std::atol(text.c_str() + pos + name.size() + 1);
+}
+
+TEST(RunCliTest, EndToEndPosesMatchTruthAndTheCanLogCarriesThem) {
+  const std::string dir = TempDir("e2e");
+  const std::string sim = Simulate(dir, 120);
+  auto fake = FakeFromLog(sim + "/scans.log", Rate(2.0));
+  std::vector<std::string> args = RunArgs(fake->http_port(), sim, dir, 5.0);
+  args.push_back("--record=" + dir + "/record.log");
+  const Proc p = RunReflo(args, dir);
+  ASSERT_EQ(p.exit_code, 0) << p.err;
+  EXPECT_NE(p.err.find("latency median"), std::string::npos);
+  EXPECT_NE(p.err.find("handle released"), std::string::npos);
+  const Accuracy a = Score(dir + "/poses.csv", sim + "/truth.csv");
+  // Every delivered scan has a row (overload drops included).
+  EXPECT_EQ(a.rows, 120);
+  // Measured on this scenario: the localizer locks after ~47 scans, then
+  // mean 2.5 mm, max 28 mm (the same as `reflo localize` on the log);
+  // bounds: 60 localized rows, mean 6 mm, max 50 mm.
+  EXPECT_GE(a.localized, 60);
+  EXPECT_EQ(a.compared, a.localized);  // stamps on the scanner clock equal the log's last-beam times
+  EXPECT_LT(a.mean_mm, 6.0);
+  EXPECT_LT(a.max_mm, 50.0);
+  // The CAN position frame of every localized row carries its pose (Y then X, mm, big-endian).
+  auto rows = ReadPoseCsv(dir + "/poses.csv");
+  ASSERT_TRUE(rows.ok());
+  std::map<long long, std::pair<int, int>> can_yx;
+  std::istringstream log(Slurp(dir + "/can.log"));
+  std::string line;
+  while (std::getline(log, line)) {
+    double t = 0;
+    char data[17] = {0};
+    if (std::sscanf(line.c_str(), "(%lf) can0 245#%16s", &t, data) != 2) continue;
+    const std::string hex(data);
+    const auto y = static_cast<int32_t>(std::stoul(hex.substr(0, 8), nullptr, 16));
+    const auto x = static_cast<int32_t>(std::stoul(hex.substr(8, 8), nullptr, 16));
+    can_yx[std::llround(t * 1e4)] = {y, x};
+  }
+  int checked = 0;
+  for (const auto& r : *rows) {
+    if (!IsLocalized(r.status)) continue;
+    auto it = can_yx.find(std::llround(r.stamp * 1e4));
+    if (it == can_yx.end()) continue;  // superseded by a newer scan before publishing
+    EXPECT_NEAR(it->second.first, r.T_map_vehicle.y * 1000.0, 1.0);
+    EXPECT_NEAR(it->second.second, r.T_map_vehicle.x * 1000.0, 1.0);
+    ++checked;
+  }
+  // Results superseded in a burst (scheduling delays on a loaded machine) go
+  // out only as the newest one, so not every row has its own frame.
+  EXPECT_GT(checked, a.localized / 2);
+  // The record is a native scan log `reflo refine` can read.
+  auto rec = ScanReader::Open(dir + "/record.log");
+  ASSERT_TRUE(rec.ok()) << rec.status().message();
+  Scan s;
+  int n = 0;
+  while ((*rec)->Next(&s).ok()) ++n;
+  EXPECT_GE(n, 115);
+}
+
+TEST(RunCliTest, PacketFaultsOverTcpAreCountedAndLocalizationContinues) {
+  const std::string dir = TempDir("faults");
+  const std::string sim = Simulate(dir, 120);
+  FakeR2000Options o = Rate(2.0);
+  o.seed = 3;
+  o.faults.drop = 0.02;
+  o.faults.reorder = 0.02;
+  o.faults.bad_magic = 0.01;
+  o.faults.garbage = 0.01;
+  auto fake = FakeFromLog(sim + "/scans.log", o);
+  const Proc p = RunReflo(RunArgs(fake->http_port(), sim, dir, 5.0), dir);
+  ASSERT_EQ(p.exit_code, 0) << p.err;
+  EXPECT_GT(Counter(p.err, "resyncs"), 0) << p.err;
+  EXPECT_GT(Counter(p.err, "missing packets"), 0) << p.err;
+  EXPECT_GT(Counter(p.err, "partial"), 0) << p.err;
+  const Accuracy a = Score(dir + "/poses.csv", sim + "/truth.csv");
+  // Scans whose packets were corrupted are partial, not lost: about as many rows as scans.
+  EXPECT_GE(a.rows, 110);
+  // Measured with these faults (seed 3): localized ~70 rows, mean ~3 mm; bounds 50 rows, 10 mm, 60 mm.
+  EXPECT_GE(a.localized, 50);
+  EXPECT_LT(a.mean_mm, 10.0);
+  EXPECT_LT(a.max_mm, 60.0);
+}
+
+TEST(RunCliTest, UdpWithSixtyByteHeaders) {
+  const std::string dir = TempDir("udp");
+  const std::string sim = Simulate(dir, 100);
+  FakeR2000Options o = Rate(2.0);
+  o.faults.header60 = true;
+  auto fake = FakeFromLog(sim + "/scans.log", o);
+  std::vector<std::string> args = RunArgs(fake->http_port(), sim, dir, 4.0);
+  args.push_back("--transport=udp");
+  const Proc p = RunReflo(args, dir);
+  ASSERT_EQ(p.exit_code, 0) << p.err;
+  const Accuracy a = Score(dir + "/poses.csv", sim + "/truth.csv");
+  EXPECT_GE(a.rows, 95);
+  EXPECT_GE(a.localized, 40);
+  EXPECT_LT(a.mean_mm, 6.0);
+}
+
+TEST(RunCliTest, ScannerDisconnectIsSurvivedWithoutLeakingHandles) {
+  const std::string dir = TempDir("disconnect");
+  const std::string sim = Simulate(dir, 240);
+  FakeR2000Options o = Rate(1.0);
+  o.faults.disconnect_after_s = 4.0;  // after the localizer has locked (~2.4 s)
+  o.faults.disconnect_for_s = 1.0;
+  auto fake = FakeFromLog(sim + "/scans.log", o);
+  const Proc p = RunReflo(RunArgs(fake->http_port(), sim, dir, 9.0), dir);
+  ASSERT_EQ(p.exit_code, 0) << p.err;
+  EXPECT_NE(p.err.find("scanner link lost"), std::string::npos) << p.err;
+  EXPECT_NE(p.err.find("scanner link restored"), std::string::npos) << p.err;
+  EXPECT_GE(Counter(p.err, "handshakes"), 2);
+  EXPECT_EQ(fake->counters().handles_active, 0u);  // released at exit
+  // Localization resumes after the outage: localized rows late in the run.
+  auto rows = ReadPoseCsv(dir + "/poses.csv");
+  ASSERT_TRUE(rows.ok());
+  ASSERT_FALSE(rows->empty());
+  const double last = rows->back().stamp;
+  int late_localized = 0;
+  for (const auto& r : *rows) late_localized += (r.stamp > last - 1.5 && IsLocalized(r.status)) ? 1 : 0;
+  EXPECT_GT(late_localized, 10);
+  const Accuracy a = Score(dir + "/poses.csv", sim + "/truth.csv");
+  EXPECT_LT(a.mean_mm, 6.0);
+}
+
+TEST(RunCliTest, SigtermStopsCleanlyReleasesTheHandleAndWarmStartsNextTime) {
+  const std::string dir = TempDir("sigterm");
+  const std::string sim = Simulate(dir, 200);
+  auto fake = FakeFromLog(sim + "/scans.log", Rate(1.0));
+  std::vector<std::string> args = RunArgs(fake->http_port(), sim, dir, 0.0);
+  args.erase(args.begin() + 6);  // no --duration_s: run until the signal
+  const pid_t pid = Spawn(args, dir);
+  ASSERT_TRUE(testing::WaitFor([&] { return fake->counters().scans_sent > 80; }, 10.0));
+  kill(pid, SIGTERM);
+  const Proc p = Wait(pid, dir, 10.0);
+  ASSERT_EQ(p.exit_code, 0) << p.err;
+  EXPECT_NE(p.err.find("stopped by signal"), std::string::npos) << p.err;
+  EXPECT_EQ(fake->counters().handles_released, 1u);
+  EXPECT_EQ(fake->counters().handles_active, 0u);
+  EXPECT_GT(Score(dir + "/poses.csv", sim + "/truth.csv").rows, 70);
+  // The last good pose was saved next to the pose CSV and warm-starts a restart.
+  ASSERT_NE(Slurp(dir + "/poses.csv.state").find("# reflo-state 1"), std::string::npos);
+  const Proc again = RunReflo(RunArgs(fake->http_port(), sim, dir, 1.0), dir);
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_NE(again.err.find("warm start from"), std::string::npos) << again.err;
+}
+
+TEST(RunCliTest, BadCommandLinesAndAnUnreachableScannerExitWith2) {
+  const std::string dir = TempDir("cli");
+  const std::string sim = Simulate(dir, 5);
+  const std::string map = "--map=" + sim + "/map.yaml";
+  struct Case {
+    std::vector<std::string> args;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {{"run", map}, "--scanner=HOST[:HTTP_PORT] is required"},
+      {{"run", "--scanner=127.0.0.1:99999", map}, "not HOST[:HTTP_PORT]"},
+      {{"run", "--scanner=127.0.0.1:", map}, "not HOST[:HTTP_PORT]"},
+      {{"run", "--scanner=127.0.0.1:80x", map}, "not HOST[:HTTP_PORT]"},
+      {{"run", "--scanner=127.0.0.1", "--transport=sctp", map}, "--transport"},
+      {{"run", "--scanner=127.0.0.1"}, "--map=FILE is required"},
+      {{"run", "--scanner=127.0.0.1", map, "--duration_s=-1"}, "--duration_s"},
+      {{"run", "--scanner=127.0.0.1", map, "--duration_s=abc"}, "bad value"},
+      {{"run", "--scanner=127.0.0.1", map, "--watchdog_timeout_ms=500"}, "watchdog_timeout_ms"},
+      {{"run", "--scanner=127.0.0.1", "--map=" + dir + "/missing.yaml"}, "missing.yaml"},
+      {{"run", "--scanner=127.0.0.1", map, "--bogus=1"}, "unknown flag --bogus"},
+      // Nothing listens on port 1: refused at once (a silent host would time out in ~3 s).
+      {{"run", "--scanner=127.0.0.1:1", map}, "not reachable"},
+      {{"fake-r2000", "--port=0"}, "exactly one of --scans"},
+      {{"fake-r2000", "--port=0", "--scenario=corridor", "--faults=drop:7"}, "--faults"},
+      {{"fake-r2000", "--port=0", "--scenario=nope"}, "nope"},
+  };
+  for (const Case& c : cases) {
+    const Proc p = RunReflo(c.args, dir, 15);
+    EXPECT_EQ(p.exit_code, 2) << c.args[1] << "\n" << p.err;
+    EXPECT_NE(p.err.find(c.message), std::string::npos) << "wanted '" << c.message << "' in: " << p.err;
+    EXPECT_EQ(std::count(p.err.begin(), p.err.end(), '\n'), 1) << p.err;  // one line
+  }
+}
+
+TEST(RunCliTest, FakeScannerCommandServesAndStops) {
+  const std::string dir = TempDir("fakecmd");
+  const Proc p = RunReflo({"fake-r2000", "--port=0", "--scenario=corridor", "--duration_s=1", "--faults=header60,wrap"}, dir);
+  ASSERT_EQ(p.exit_code, 0) << p.err;
+  EXPECT_NE(p.out.find("fake-r2000: listening on 127.0.0.1:"), std::string::npos) << p.out;
+  EXPECT_NE(p.err.find("http requests"), std::string::npos) << p.err;
+}
+
+}  // namespace
+}  // namespace reflo::live
