@@ -20,6 +20,11 @@ Status CheckReflector(const std::string& path, long line, const Reflector& r,
   if (!std::isfinite(r.position.x()) || !std::isfinite(r.position.y())) {
     return InputError(path, line, "reflector " + std::to_string(r.id) + " has a non-finite coordinate");
   }
+  // Beyond any site (and beyond what the mm formats can round to integers).
+  constexpr double kMaxCoordinate = 1e6;  // m
+  if (std::fabs(r.position.x()) > kMaxCoordinate || std::fabs(r.position.y()) > kMaxCoordinate) {
+    return InputError(path, line, "reflector " + std::to_string(r.id) + " lies more than 1000 km from the origin");
+  }
   if (!(r.radius > 0.0) || !std::isfinite(r.radius)) {
     return InputError(path, line, "reflector " + std::to_string(r.id) + " radius must be a positive number");
   }

@@ -58,7 +58,10 @@ Status WriteOdometry(const std::string& path, const std::vector<OdomSample>& sam
     if (i > 0 && o.stamp < samples[i - 1].stamp) {
       return Status::InvalidInput(path + ": odometry stamps must not go backwards");
     }
-    std::snprintf(buffer, sizeof(buffer), "%.6f,%.9g,%.9g\n", o.stamp, o.v, o.omega);
+    const int n = std::snprintf(buffer, sizeof(buffer), "%.6f,%.9g,%.9g\n", o.stamp, o.v, o.omega);
+    if (n < 0 || n >= static_cast<int>(sizeof(buffer))) {
+      return Status::InvalidInput(path + ": odometry sample " + std::to_string(i) + " is too large to write");
+    }
     out += buffer;
   }
   return WriteFileAtomically(path, out);

@@ -42,8 +42,12 @@ class PoseCsvWriterImpl : public PoseCsvWriter {
     const int status = static_cast<int>(r.status);
     if (status < 0 || status > 5) return Status::Internal(file_->path() + ": status out of range");
     char buffer[256];
-    std::snprintf(buffer, sizeof(buffer), "%.6f,%.6f,%.6f,%.7f,%d,%.6f,%d", r.stamp, r.T_map_vehicle.x,
-                  r.T_map_vehicle.y, r.T_map_vehicle.theta, status, r.rms, r.matched);
+    const int n = std::snprintf(buffer, sizeof(buffer), "%.6f,%.6f,%.6f,%.7f,%d,%.6f,%d", r.stamp,
+                                r.T_map_vehicle.x, r.T_map_vehicle.y, r.T_map_vehicle.theta, status, r.rms, r.matched);
+    if (n < 0 || n >= static_cast<int>(sizeof(buffer))) {
+      return Status::InvalidInput(file_->path() + ": pose record too large to write (stamp " +
+                                  io_internal::FormatShortest(r.stamp) + ")");
+    }
     line_ = buffer;
     for (const auto& [name, value] : r.extra) line_ += "," + io_internal::FormatShortest(value);
     line_ += "\n";

@@ -201,21 +201,28 @@ class NativeScanWriter : public ScanWriter {
     if (have_stamp_ && scan.stamp < last_stamp_) {
       return Status::InvalidInput(file_->path() + ": scan stamps must not go backwards");
     }
-    have_stamp_ = true;
-    last_stamp_ = scan.stamp;
     line_.clear();
     char buffer[160];
     // Angles and increments with 12 significant digits: 1440 steps of the
     // increment then stay within 1e-8 rad of the writer's angles.
-    std::snprintf(buffer, sizeof(buffer), "%.6f %.12g %.12g %.12g %d", scan.stamp, scan.angle_min,
-                  scan.angle_increment, scan.time_increment, scan.size());
+    const int n = std::snprintf(buffer, sizeof(buffer), "%.6f %.12g %.12g %.12g %d", scan.stamp, scan.angle_min,
+                                scan.angle_increment, scan.time_increment, scan.size());
+    if (n < 0 || n >= static_cast<int>(sizeof(buffer))) {
+      return Status::InvalidInput(file_->path() + ": scan stamp " + io_internal::FormatShortest(scan.stamp) +
+                                  " is too large to write");
+    }
     line_ += buffer;
     for (double r : scan.ranges) {
       if (!(r >= 0.0) && !std::isnan(r)) {
         return Status::InvalidInput(file_->path() + ": negative range in scan at " + std::to_string(scan.stamp));
       }
-      // 0.1 mm resolution; nan/inf print as "nan"/"inf", which the reader takes as no return.
-      std::snprintf(buffer, sizeof(buffer), " %.4f", r);
+      // 0.1 mm resolution; nan/inf print as "nan"/"inf", which the reader takes
+      // as no return, and so are ranges Scan::IsReturn() refuses (>= 1e30).
+      if (Scan::IsReturn(r) || r == 0.0) {
+        std::snprintf(buffer, sizeof(buffer), " %.4f", r);
+      } else {
+        std::snprintf(buffer, sizeof(buffer), std::isnan(r) ? " nan" : " inf");
+      }
       line_ += buffer;
     }
     for (double v : scan.intensities) {
@@ -230,6 +237,8 @@ class NativeScanWriter : public ScanWriter {
       line_ += buffer;
     }
     line_ += '\n';
+    have_stamp_ = true;  // only a scan that was written sets the order
+    last_stamp_ = scan.stamp;
     return Flush();
   }
 

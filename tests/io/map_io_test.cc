@@ -200,7 +200,8 @@ INSTANTIATE_TEST_SUITE_P(Cases, SorlaMapMalformed,
                                            BadText{"text_id", "four\t1\t2"}, BadText{"fractional_id", "4.5\t1\t2"},
                                            BadText{"zero_id", "0\t1\t2"}, BadText{"negative_id", "-4\t1\t2"},
                                            BadText{"duplicate_id", "2\t5\t5"}, BadText{"junk_x", "4\t1.2x\t2"},
-                                           BadText{"nan_y", "4\t1\tnan"}, BadText{"inf_x", "4\tinf\t2"}),
+                                           BadText{"nan_y", "4\t1\tnan"}, BadText{"inf_x", "4\tinf\t2"},
+                                           BadText{"far_away", "4\t1e300\t2"}),
                          [](const auto& info) { return std::string(info.param.name); });
 
 TEST(SorlaMap, FileLevelErrors) {

@@ -216,6 +216,27 @@ TEST(NativeScanLog, WriterRefusesInconsistentScans) {
   EXPECT_TRUE(dir.Files().empty());
 }
 
+TEST(NativeScanLog, WriterHandlesExtremeValuesWithoutCorruptingTheFile) {
+  TempDir dir;
+  const std::string path = dir.File("s.txt");
+  auto writer = ScanWriter::Open(path);
+  ASSERT_TRUE(writer.ok());
+  Scan huge_stamp = MakeScan(1e300, 2);
+  EXPECT_EQ((*writer)->Write(huge_stamp).code(), StatusCode::kInvalidInput);
+  Scan far = MakeScan(1.0, 3);
+  far.ranges = {1e300, 1e29, -0.0};  // beyond IsReturn: written as no return
+  ASSERT_TRUE((*writer)->Write(far).ok());
+  ASSERT_TRUE((*writer)->Close().ok());
+  auto reader = ScanReader::Open(path);
+  ASSERT_TRUE(reader.ok());
+  Scan s;
+  ASSERT_TRUE((*reader)->Next(&s).ok());
+  EXPECT_FALSE(Scan::IsReturn(s.ranges[0]));
+  EXPECT_NEAR(s.ranges[1], 1e29, 1e14);
+  EXPECT_EQ(s.ranges[2], 0.0);
+  EXPECT_EQ((*reader)->Next(&s).code(), StatusCode::kEndOfData);
+}
+
 TEST(ScanFormat, Parse) {
   EXPECT_EQ(*ParseScanFormat("auto"), ScanFormat::kAuto);
   EXPECT_EQ(*ParseScanFormat("reflo"), ScanFormat::kReflo);
