@@ -76,7 +76,7 @@ TEST_F(LocalizeCliTest, WritesOneRowPerScan) {
   const std::string csv = Slurp(Out());
   EXPECT_EQ(csv.rfind("stamp,x,y,theta,status,rms,matched,detected,vx,vy,omega,cov_xx,cov_yy,cov_tt\n", 0), 0u) << csv;
   EXPECT_EQ(Lines(csv), kScans + 1);
-  EXPECT_NE(err.find("6 scans"), std::string::npos) << err;
+  EXPECT_NE(err.find(std::to_string(kScans) + " scans"), std::string::npos) << err;
   EXPECT_NE(err.find("scans/s"), std::string::npos) << err;
   // Every row is a fix at the last-beam time; the vehicle drives 1 m/s along x.
   std::istringstream rows(csv);
