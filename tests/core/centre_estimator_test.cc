@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <random>
 #include <vector>
 
@@ -85,7 +86,12 @@ TEST(CentreEstimatorTest, MeasureBothMethods) {
   near_wall.background_range = -0.3;  // marker: wall 0.3 m behind each cylinder (set per range below)
   const char* names[] = {"plain", "saturated", "footprint", "footprint_wall_0.3m_behind"};
   int idx = 0;
+  // The plain scene always runs (its bounds are asserted); the other three
+  // (5x the ray casting) only print, when REFLO_MEASURE_CENTRES is set, to
+  // keep the sanitizer suite fast.
+  const bool all_scenes = std::getenv("REFLO_MEASURE_CENTRES") != nullptr;
   for (SceneOptions scene : {NoisyScene(), saturated, footprint, near_wall}) {
+    if (idx > 0 && !all_scenes) break;
     std::printf("scene %s\n", names[idx++]);
     for (double r : ranges) {
       for (CentreMethod m : {CentreMethod::kGaussian, CentreMethod::kCircleFit}) {
