@@ -70,7 +70,12 @@ bool ParseIds(const std::string& text, std::vector<int>* ids) {
   return !ids->empty();
 }
 
-void Progress(const std::string& line) { std::fprintf(stderr, "reflo refine: %s\n", line.c_str()); }
+// Progress on stderr, stamped with the seconds since start so that long runs show where time goes.
+void Progress(const std::string& line) {
+  static const auto start = std::chrono::steady_clock::now();
+  const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::fprintf(stderr, "reflo refine: [%6.1f s] %s\n", t, line.c_str());
+}
 
 struct Inputs {
   std::vector<std::string> scans, odom, truth;
@@ -133,6 +138,7 @@ int LocalizedCount(const refine::RefineData& d) { return d.scans_localized; }
 
 int RunRefine() {
   const auto t0 = std::chrono::steady_clock::now();
+  Progress("start");
   if (FLAGS_map.empty()) return UsageError(kName, "--map=FILE is required");
   if (FLAGS_scans.empty()) return UsageError(kName, "--scans=FILE[,FILE...] is required");
   if (FLAGS_map_out.empty()) return UsageError(kName, "--map_out=FILE is required");
@@ -213,6 +219,7 @@ int RunRefine() {
   auto result = refine::Refine(*data, in.map, in.mount, fixed, options, Progress);
   if (!result.ok()) return Fail(kName, result.status());
 
+  Progress("refinement done");
   // 3. Localize again with the refined map and mount.
   auto again = RunFrontEnd(in, result->map, result->mount, "check with the refined map");
   if (!again.ok()) return Fail(kName, again.status());
