@@ -23,6 +23,9 @@ constexpr size_t kUnitLookaheadRows = 8192;
 // digits, so a stored -3.14159 rad (-179.99985 deg) must count as a start; the
 // next beam of a 0.25 deg scanner (-179.75) must not.
 constexpr double kWrapToleranceDeg = 0.01;
+// A revolution longer than this means the angles never wrap (an R2000 has at
+// most 25,200 samples per scan); refusing it bounds the reader's memory.
+constexpr int kMaxBeamsPerRevolution = 100000;
 // Leading lines that are neither '#' lines nor data; more means a wrong file.
 constexpr int kMaxPlainHeaderLines = 5;
 
@@ -86,6 +89,10 @@ class SorlaScanReader : public ScanReader {
         pending_ = row;
         has_pending_ = true;
         break;
+      }
+      if (scan->size() >= kMaxBeamsPerRevolution) {
+        return error_ = Error("more than " + std::to_string(kMaxBeamsPerRevolution) +
+                              " rows without the angle wrapping back to -180 deg");
       }
       add(row);
     }

@@ -146,6 +146,38 @@ TEST(SorlaScanLog, RevolutionWhoseMinus180BeamWasLostStillSplits) {
   EXPECT_NEAR(scans[1].angle_min, DegToRad(-179.75), 1e-12);
 }
 
+TEST(SorlaScanLog, AnglesThatNeverWrapAreRefused) {
+  TempDir dir;
+  std::string text;
+  char line[64];
+  for (int k = 0; k < 100001; ++k) {
+    std::snprintf(line, sizeof(line), "%d\t1000\t100\n", -179 + k);  // unwrapped, ever growing
+    text += line;
+  }
+  const std::string path = WriteText(dir.File("spin.txt"), text);
+  Status end;
+  const auto scans = ReadAll(path, {}, &end);
+  EXPECT_TRUE(scans.empty());
+  EXPECT_TRUE(IsInputError(end, path, 100001)) << end.message();
+}
+
+TEST(SorlaScanLog, ZeroTo360DegreeLogsSplitAtTheWrap) {
+  TempDir dir;
+  std::string text;
+  char line[64];
+  for (int rev = 0; rev < 2; ++rev) {
+    for (int k = 0; k < 1440; ++k) {
+      std::snprintf(line, sizeof(line), "%g\t1000\t100\n", 0.25 * k);
+      text += line;
+    }
+  }
+  const std::string path = WriteText(dir.File("z.txt"), text);
+  Status end;
+  const auto scans = ReadAll(path, {}, &end);
+  ASSERT_EQ(scans.size(), 2u) << end.message();
+  EXPECT_EQ(scans[1].size(), 1440);
+}
+
 TEST(SorlaScanLog, PartialFirstRevolution) {
   TempDir dir;
   // The capture began at +90 deg: rows until the wrap form the first scan.
