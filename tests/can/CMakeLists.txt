@@ -4,6 +4,10 @@ reflo_add_test(can_test
   SOURCES quantize_test.cc sorla_frames_test.cc cycle_encoder_test.cc can_log_test.cc candump_test.cc
           socketcan_test.cc input_frames_test.cc can_output_test.cc
   LIBS reflo_can)
+# Its own executable: it replaces the global operator new to count allocations.
+reflo_add_test(can_publish_alloc_test SOURCES publish_alloc_test.cc LIBS reflo_can)
+reflo_add_test(can_cli_test SOURCES can_cli_test.cc LIBS)
+add_dependencies(can_cli_test reflo)
 
 add_executable(can_write_sample_logs write_sample_logs.cc)
 target_link_libraries(can_write_sample_logs PRIVATE reflo_can)

@@ -1,0 +1,126 @@
+// `reflo can-decode` and the CAN flags of `reflo localize`, run as a user would.
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "test_util.h"
+
+namespace reflo::can {
+namespace {
+
+using testing::CanDataPath;
+using testing::ReadFile;
+using testing::TempDir;
+
+struct CliRun {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr
+};
+
+CliRun Reflo(const std::string& args) {
+  CliRun r;
+  const std::string cmd = std::string(REFLO_BINARY) + " " + args + " 2>&1";
+  std::FILE* p = popen(cmd.c_str(), "r");
+  if (p == nullptr) return r;
+  char buf[4096];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof(buf), p)) > 0) r.output.append(buf, n);
+  const int status = pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+void Write(const std::string& path, const std::string& text) {
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  ASSERT_NE(f, nullptr);
+  std::fwrite(text.data(), 1, text.size(), f);
+  std::fclose(f);
+}
+
+TEST(CanDecodeCliTest, SorlaCaptureToPoseCsv) {
+  const std::string csv = TempDir("cli") + "/sorla.csv";
+  const CliRun r = Reflo("can-decode " + CanDataPath() + " --poses_out=" + csv);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("1421 cycles"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("status 0:0 1:32 2:1333 3:1 4:55 5:0"), std::string::npos) << r.output;
+  const std::string text = ReadFile(csv);
+  EXPECT_EQ(text.rfind("stamp,x,y,theta,status,rms,matched\n0.000000,5.275000,-0.117000,", 0), 0u) << text.substr(0, 200);
+  size_t rows = 0;
+  for (char c : text) rows += c == '\n';
+  EXPECT_EQ(rows, 1422u);
+}
+
+TEST(CanDecodeCliTest, BadLinesAreReportedNotFatal) {
+  const std::string dir = TempDir("cli");
+  Write(dir + "/mixed.log",
+        "(1.000000) can0 260#01050102\n(1.000000) can0 245#FFFFFF8B0000149B\n(1.000000) can0 244#FFFFFED2\n"
+        "this is not candump\n");
+  const CliRun r = Reflo("can-decode " + dir + "/mixed.log --poses_out=" + dir + "/mixed.csv");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("mixed.log:4:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("1 bad lines"), std::string::npos) << r.output;
+}
+
+TEST(CanDecodeCliTest, UnusableInputIsExit2WithoutOutput) {
+  const std::string dir = TempDir("cli");
+  Write(dir + "/junk.txt", "nothing here\n1 2 3\n");
+  const std::string csv = dir + "/never.csv";
+  std::remove(csv.c_str());
+  CliRun r = Reflo("can-decode " + dir + "/junk.txt --poses_out=" + csv);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("junk.txt:1:"), std::string::npos) << r.output;
+  std::FILE* f = std::fopen(csv.c_str(), "r");
+  EXPECT_EQ(f, nullptr);
+  if (f) std::fclose(f);
+  r = Reflo("can-decode " + dir + "/missing.log");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  r = Reflo("can-decode");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  r = Reflo("can-decode a b");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  r = Reflo("can-decode " + CanDataPath() + " --format=reflo");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  r = Reflo("can-decode " + CanDataPath() + " --scan_rate_hz=0");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  r = Reflo("can-decode " + CanDataPath() + " --format=candump");  // wrong format forced: no cycles
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+}
+
+TEST(CanDecodeCliTest, JsonSummaryAndCaptureRate) {
+  const std::string csv = TempDir("cli") + "/rate.csv";
+  const CliRun r = Reflo("can-decode " + CanDataPath() + " --json --scan_rate_hz=10 --poses_out=" + csv);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("\"status_counts\": [0, 32, 1333, 1, 55, 0]"), std::string::npos) << r.output;
+  const std::string text = ReadFile(csv);
+  EXPECT_NE(text.find("\n0.100000,5.396000,-0.136000,"), std::string::npos);  // cycle 1 at 10 Hz
+}
+
+TEST(LocalizeCanCliTest, MissingInterfaceIsExit2WithoutOutput) {
+  const std::string dir = TempDir("cli_localize");
+  CliRun r = Reflo("simulate --scenario=corridor_1.4 --max_scans=3 --out_dir=" + dir + "/sim");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string csv = dir + "/poses.csv", log = dir + "/can.log";
+  std::remove(csv.c_str());
+  std::remove(log.c_str());
+  const std::string inputs = "localize --map=" + dir + "/sim/map.yaml --scans=" + dir + "/sim/scans.log --poses_out=" + csv;
+  r = Reflo(inputs + " --can_log=" + log + " --can_iface=nosuchcan7");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("nosuchcan7"), std::string::npos) << r.output;
+  EXPECT_EQ(ReadFile(csv), "");
+  EXPECT_EQ(ReadFile(log), "");
+  // And with a log only, the log holds three frames per scan.
+  r = Reflo(inputs + " --can_log=" + log);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("can: 3 cycles, 9 frames"), std::string::npos) << r.output;
+  const std::string text = ReadFile(log);
+  size_t lines = 0;
+  for (char c : text) lines += c == '\n';
+  EXPECT_EQ(lines, 9u);
+  EXPECT_EQ(text.find(") can0 260#0105010"), 18u) << text;
+}
+
+}  // namespace
+}  // namespace reflo::can
