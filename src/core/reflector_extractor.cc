@@ -76,10 +76,9 @@ ScanCheck ReflectorExtractor::CheckScan(const Scan& scan) const {
 // D_k = tan(a/2) d sin(a) is the step of a surface normal to the beam, far
 // below the noise; beams near a cylinder's edge step by up to R. Both are
 // widened by the range noise.
-static double RangeGate(const ExtractorOptions& o, double range, double increment) {
-  const double a = std::abs(increment);
-  const double d_k = std::tan(0.5 * a) * range * std::sin(a);
-  return std::max(d_k, o.reflector_radius) + o.range_gate_sigmas * o.range_sigma;
+// dk_factor = tan(a/2) sin(a) of the scan's increment a.
+static double RangeGate(const ExtractorOptions& o, double range, double dk_factor) {
+  return std::max(dk_factor * range, o.reflector_radius) + o.range_gate_sigmas * o.range_sigma;
 }
 
 void ReflectorExtractor::FindPieces(const Scan& scan, bool full_circle) {
@@ -91,6 +90,8 @@ void ReflectorExtractor::FindPieces(const Scan& scan, bool full_circle) {
     const auto it = std::find(candidate_.begin(), candidate_.end(), 0);
     if (it != candidate_.end()) start_ = static_cast<int>(it - candidate_.begin());
   }
+  const double a = std::abs(scan.angle_increment);
+  const double dk_factor = std::tan(0.5 * a) * std::sin(a);
   bool in_run = false;
   double prev_range = 0.0;
   for (int u = 0; u < n; ++u) {
@@ -100,7 +101,7 @@ void ReflectorExtractor::FindPieces(const Scan& scan, bool full_circle) {
       continue;
     }
     const double r = scan.ranges[k];
-    if (!in_run || std::abs(r - prev_range) > RangeGate(options_, std::min(r, prev_range), scan.angle_increment)) {
+    if (!in_run || std::abs(r - prev_range) > RangeGate(options_, std::min(r, prev_range), dk_factor)) {
       Piece p;
       p.begin = u;
       p.end = u + 1;

@@ -129,9 +129,15 @@ class ReflectorExtractor {
   void MarkEdgePieces();
   void SplitAtValleys(const Scan& scan);
   void EmitCluster(const Scan& scan, const Piece& piece, std::vector<Detection>* detections);
-  // Scan index of position u of the walk, which starts at start_ (u may be
-  // negative or >= n for context beams of a full revolution).
-  int BeamIndex(int u, int n) const { return ((start_ + u) % n + n) % n; }
+  // Scan index of position u of the walk, which starts at start_ (context
+  // beams of a full revolution may fall outside [0, n)).
+  int BeamIndex(int u, int n) const {
+    int k = start_ + u;
+    if (k >= n) k -= n;
+    if (k < 0) k += n;
+    if (k >= 0 && k < n) return k;
+    return (k % n + n) % n;  // rare: only tiny full-circle scans
+  }
 
   const ExtractorOptions options_;
   CentreOptions centre_options_;
