@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
+#include <Eigen/Eigenvalues>  // ClassifyGeometry
 
 namespace reflo {
 namespace {
@@ -169,10 +169,13 @@ bool Accumulate(const RangeBearing* obs, int count, const GaussNewtonOptions& op
   return true;
 }
 
-bool WellConditioned(const Eigen::Matrix3d& H) {
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(H, Eigen::EigenvaluesOnly);
-  const Eigen::Vector3d ev = eig.eigenvalues();  // ascending
-  return ev(2) > 0.0 && std::isfinite(ev(2)) && ev(0) > kMinReciprocalCondition * ev(2);
+// The pivots of the LDLT of a symmetric positive definite H bound its
+// conditioning cheaply (no eigen-decomposition per step).
+bool WellConditioned(const Eigen::LDLT<Eigen::Matrix3d>& ldlt) {
+  if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return false;
+  const Eigen::Vector3d d = ldlt.vectorD();
+  const double d_max = d.maxCoeff(), d_min = d.minCoeff();
+  return d_max > 0.0 && std::isfinite(d_max) && d_min > kMinReciprocalCondition * d_max;
 }
 
 }  // namespace
@@ -191,18 +194,20 @@ SolveStatus RefinePoseRangeBearing(const RangeBearing* obs, int count, const Gau
   double cost = 0.0;
   for (int it = 0; it < options.max_iterations; ++it) {
     if (!Accumulate(obs, count, options, T, &H, &g, &cost)) return SolveStatus::kDegenerate;
-    if (!WellConditioned(H)) return SolveStatus::kDegenerate;
-    const Eigen::Vector3d step = -H.ldlt().solve(g);
+    const Eigen::LDLT<Eigen::Matrix3d> ldlt(H);
+    if (!WellConditioned(ldlt)) return SolveStatus::kDegenerate;
+    const Eigen::Vector3d step = -ldlt.solve(g);
     if (!step.allFinite()) return SolveStatus::kNonFinite;
     T = Pose2(T.x + step(0), T.y + step(1), T.theta + step(2));
     if (step.cwiseAbs().maxCoeff() < options.step_tolerance) break;
   }
   // Normal equations (and Huber weights) at the final estimate.
   if (!Accumulate(obs, count, options, T, &H, &g, &cost)) return SolveStatus::kDegenerate;
-  if (!WellConditioned(H)) return SolveStatus::kDegenerate;
+  const Eigen::LDLT<Eigen::Matrix3d> ldlt(H);
+  if (!WellConditioned(ldlt)) return SolveStatus::kDegenerate;
   if (!T.allFinite()) return SolveStatus::kNonFinite;
   if (covariance != nullptr) {
-    const Eigen::Matrix3d cov = H.ldlt().solve(Eigen::Matrix3d::Identity());
+    const Eigen::Matrix3d cov = ldlt.solve(Eigen::Matrix3d::Identity());
     if (!cov.allFinite()) return SolveStatus::kDegenerate;
     *covariance = 0.5 * (cov + cov.transpose());
   }
