@@ -184,7 +184,13 @@ void LivePipeline::LocalizeLoop() {
         localizer_->SetPose(*warm_start_, s.scan.stamp);
         warm_start_.reset();
       }
+      const double t_begin = MonoNow();
       o.result = localizer_->Process(s.scan);
+      const double t_process = MonoNow() - t_begin;
+      {
+        std::lock_guard<std::mutex> l(stats_mu_);
+        process_time_.Add(t_process);
+      }
       o.result.detections = nullptr;
       o.result.associations = nullptr;
       last_ = o.result;
@@ -259,6 +265,11 @@ PipelineCounters LivePipeline::counters() const {
 LatencySummary LivePipeline::TakeLatency() {
   std::lock_guard<std::mutex> l(stats_mu_);
   return latency_.TakeSummary();
+}
+
+LatencySummary LivePipeline::TakeProcessTime() {
+  std::lock_guard<std::mutex> l(stats_mu_);
+  return process_time_.TakeSummary();
 }
 
 LatencySummary LivePipeline::PeekLatency() const {

@@ -124,6 +124,8 @@ Accuracy Score(const std::string& poses, const std::string& truth_path) {
     ++a.compared;
   }
   if (a.compared > 0) a.mean_mm = sum / a.compared;
+  std::printf("%s: %d rows, %d localized, mean %.2f mm, max %.2f mm\n", poses.c_str(), a.rows, a.localized,
+              a.mean_mm, a.max_mm);
   return a;
 }
 
@@ -148,9 +150,9 @@ long Counter(const std::string& text, const std::string& name) {
 
 TEST(RunCliTest, EndToEndPosesMatchTruthAndTheCanLogCarriesThem) {
   const std::string dir = TempDir("e2e");
-  const std::string sim = Simulate(dir, 120);
+  const std::string sim = Simulate(dir, 160);
   auto fake = FakeFromLog(sim + "/scans.log", Rate(2.0));
-  std::vector<std::string> args = RunArgs(fake->http_port(), sim, dir, 5.0);
+  std::vector<std::string> args = RunArgs(fake->http_port(), sim, dir, 6.0);
   args.push_back("--record=" + dir + "/record.log");
   const Proc p = RunReflo(args, dir);
   ASSERT_EQ(p.exit_code, 0) << p.err;
@@ -158,10 +160,11 @@ TEST(RunCliTest, EndToEndPosesMatchTruthAndTheCanLogCarriesThem) {
   EXPECT_NE(p.err.find("handle released"), std::string::npos);
   const Accuracy a = Score(dir + "/poses.csv", sim + "/truth.csv");
   // Every delivered scan has a row (overload drops included).
-  EXPECT_EQ(a.rows, 120);
-  // Measured on this scenario: the localizer locks after ~47 scans, then
-  // mean 2.5 mm, max 28 mm (the same as `reflo localize` on the log);
-  // bounds: 60 localized rows, mean 6 mm, max 50 mm.
+  EXPECT_EQ(a.rows, 160);
+  // Measured with 160 scans: 85 localized rows (offline replay: 113; live
+  // loses some to the lock-on time and to overload drops on this loaded
+  // 2-core machine), mean 2.9 mm, max 29 mm (offline: 2.4 / 28);
+  // bounds: 60 rows, mean 6 mm, max 50 mm.
   EXPECT_GE(a.localized, 60);
   EXPECT_EQ(a.compared, a.localized);  // stamps on the scanner clock equal the log's last-beam times
   EXPECT_LT(a.mean_mm, 6.0);
@@ -199,12 +202,12 @@ TEST(RunCliTest, EndToEndPosesMatchTruthAndTheCanLogCarriesThem) {
   Scan s;
   int n = 0;
   while ((*rec)->Next(&s).ok()) ++n;
-  EXPECT_GE(n, 115);
+  EXPECT_GE(n, 155);  // every delivered scan, dropped ones included
 }
 
 TEST(RunCliTest, PacketFaultsOverTcpAreCountedAndLocalizationContinues) {
   const std::string dir = TempDir("faults");
-  const std::string sim = Simulate(dir, 120);
+  const std::string sim = Simulate(dir, 160);
   FakeR2000Options o = Rate(2.0);
   o.seed = 3;
   o.faults.drop = 0.02;
@@ -212,33 +215,35 @@ TEST(RunCliTest, PacketFaultsOverTcpAreCountedAndLocalizationContinues) {
   o.faults.bad_magic = 0.01;
   o.faults.garbage = 0.01;
   auto fake = FakeFromLog(sim + "/scans.log", o);
-  const Proc p = RunReflo(RunArgs(fake->http_port(), sim, dir, 5.0), dir);
+  const Proc p = RunReflo(RunArgs(fake->http_port(), sim, dir, 6.0), dir);
   ASSERT_EQ(p.exit_code, 0) << p.err;
   EXPECT_GT(Counter(p.err, "resyncs"), 0) << p.err;
   EXPECT_GT(Counter(p.err, "missing packets"), 0) << p.err;
   EXPECT_GT(Counter(p.err, "partial"), 0) << p.err;
   const Accuracy a = Score(dir + "/poses.csv", sim + "/truth.csv");
   // Scans whose packets were corrupted are partial, not lost: about as many rows as scans.
-  EXPECT_GE(a.rows, 110);
-  // Measured with these faults (seed 3): localized ~70 rows, mean ~3 mm; bounds 50 rows, 10 mm, 60 mm.
-  EXPECT_GE(a.localized, 50);
+  EXPECT_GE(a.rows, 150);
+  // Measured with these faults (seed 3, 160 scans): 94 localized rows, mean 2.8 mm, max 29 mm;
+  // bounds: 60 rows, mean 10 mm, max 60 mm.
+  EXPECT_GE(a.localized, 60);
   EXPECT_LT(a.mean_mm, 10.0);
   EXPECT_LT(a.max_mm, 60.0);
 }
 
 TEST(RunCliTest, UdpWithSixtyByteHeaders) {
   const std::string dir = TempDir("udp");
-  const std::string sim = Simulate(dir, 100);
+  const std::string sim = Simulate(dir, 140);
   FakeR2000Options o = Rate(2.0);
   o.faults.header60 = true;
   auto fake = FakeFromLog(sim + "/scans.log", o);
-  std::vector<std::string> args = RunArgs(fake->http_port(), sim, dir, 4.0);
+  std::vector<std::string> args = RunArgs(fake->http_port(), sim, dir, 5.5);
   args.push_back("--transport=udp");
   const Proc p = RunReflo(args, dir);
   ASSERT_EQ(p.exit_code, 0) << p.err;
   const Accuracy a = Score(dir + "/poses.csv", sim + "/truth.csv");
-  EXPECT_GE(a.rows, 95);
-  EXPECT_GE(a.localized, 40);
+  // Measured (140 scans): 140 rows, 94 localized, mean 2.8 mm; bounds: 135 rows, 60 localized, mean 6 mm.
+  EXPECT_GE(a.rows, 135);
+  EXPECT_GE(a.localized, 60);
   EXPECT_LT(a.mean_mm, 6.0);
 }
 

@@ -286,8 +286,13 @@ int RunRun() {
     (*driver)->Poll(0.05);
     if (live::MonoNow() >= next_stats) {
       next_stats += FLAGS_stats_period_s;
-      LOG(INFO) << "run: " << StatsLine(pipeline.counters(), pipeline.TakeLatency(), (*driver)->counters(),
-                                        (*driver)->state());
+      const live::LatencySummary process = pipeline.TakeProcessTime();
+      char localize[96];
+      std::snprintf(localize, sizeof(localize), "; localizer step median %.3f ms max %.3f ms",
+                    process.median_s * 1e3, process.max_s * 1e3);
+      LOG(INFO) << "run: "
+                << StatsLine(pipeline.counters(), pipeline.TakeLatency(), (*driver)->counters(), (*driver)->state())
+                << localize;
       if (poses) poses->Flush();
     }
   }

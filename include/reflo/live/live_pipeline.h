@@ -96,6 +96,9 @@ class LivePipeline {
   // Latency (last packet -> CAN publish returned) since the last call.
   LatencySummary TakeLatency();
   LatencySummary PeekLatency() const;
+  // Time spent in Localizer::Process since the last call (separates a slow
+  // localizer from scheduling delays in the latency tail).
+  LatencySummary TakeProcessTime();
 
  private:
   void LocalizeLoop();
@@ -137,6 +140,7 @@ class LivePipeline {
   PipelineCounters counters_;
   LatencyStats latency_;
   LatencyStats latency_all_{1 << 14};
+  LatencyStats process_time_;
 
   std::thread localize_thread_, send_thread_;
   bool started_ = false;
