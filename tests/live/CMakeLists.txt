@@ -1,13 +1,17 @@
-# One test executable per *_test.cc file. Tests that need the simulator, the
-# file formats, the localizer or the CAN output link them when they exist.
+# One test executable per *_test.cc file. Only the pipeline and end-to-end
+# tests need the simulator and the file formats (and, through the binary,
+# everything else); the protocol tests link reflo_live alone, so that they
+# build quickly (also under the sanitizers).
 file(GLOB REFLO_LIVE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 foreach(src ${REFLO_LIVE_TESTS})
   get_filename_component(name ${src} NAME_WE)
   set(libs reflo_live)
-  foreach(extra reflo_sim reflo_io reflo_can reflo_config reflo_eval)
-    if(TARGET ${extra})
-      list(APPEND libs ${extra})
-    endif()
-  endforeach()
+  if(name STREQUAL "pipeline_test" OR name STREQUAL "run_cli_test")
+    foreach(extra reflo_sim reflo_io)
+      if(TARGET ${extra})
+        list(APPEND libs ${extra})
+      endif()
+    endforeach()
+  endif()
   reflo_add_test(live_${name} SOURCES ${src} LIBS ${libs})
 endforeach()
