@@ -51,7 +51,8 @@ PoseErrorStats EvaluatePoses(const std::vector<PoseRecord>& poses, const std::ve
     // The nearest of the rows within the tolerance.
     size_t best = truth.size();
     for (size_t k = j; k < truth.size() && truth[k].stamp <= p.stamp + options.stamp_tolerance; ++k) {
-      if (best == truth.size() || std::fabs(truth[k].stamp - p.stamp) < std::fabs(truth[best].stamp - p.stamp)) {
+      if (best == truth.size() ||
+          std::fabs(truth[k].stamp - p.stamp) < std::fabs(truth[best].stamp - p.stamp)) {
         best = k;
       }
     }

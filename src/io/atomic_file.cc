@@ -95,7 +95,8 @@ Status AtomicFileWriter::Commit() {
 Status WriteFileAtomically(const std::string& path, const std::string& content) {
   auto writer = AtomicFileWriter::Open(path);
   if (!writer.ok()) return writer.status();
-  if (!content.empty() && std::fwrite(content.data(), 1, content.size(), (*writer)->file()) != content.size()) {
+  if (!content.empty() &&
+      std::fwrite(content.data(), 1, content.size(), (*writer)->file()) != content.size()) {
     return Status::IoError(path + ": write failed: " + std::strerror(errno));
   }
   return (*writer)->Commit();

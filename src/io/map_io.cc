@@ -23,7 +23,8 @@ Status CheckReflector(const std::string& path, long line, const Reflector& r,
   // Beyond any site (and beyond what the mm formats can round to integers).
   constexpr double kMaxCoordinate = 1e6;  // m
   if (std::fabs(r.position.x()) > kMaxCoordinate || std::fabs(r.position.y()) > kMaxCoordinate) {
-    return InputError(path, line, "reflector " + std::to_string(r.id) + " lies more than 1000 km from the origin");
+    return InputError(path, line,
+                      "reflector " + std::to_string(r.id) + " lies more than 1000 km from the origin");
   }
   if (!(r.radius > 0.0) || !std::isfinite(r.radius)) {
     return InputError(path, line, "reflector " + std::to_string(r.id) + " radius must be a positive number");
@@ -99,8 +100,8 @@ Status WriteMap(const std::string& path, const ReflectorMap& map) {
   if (!(map.reflector_radius > 0.0) || !std::isfinite(map.reflector_radius)) {
     return io_internal::InputError(path, 0, "reflector_radius must be a positive number");
   }
-  return WriteFileAtomically(path, format == MapFormat::kYaml ? io_internal::FormatYamlMap(map)
-                                                              : io_internal::FormatSorlaMap(map));
+  return WriteFileAtomically(
+      path, format == MapFormat::kYaml ? io_internal::FormatYamlMap(map) : io_internal::FormatSorlaMap(map));
 }
 
 }  // namespace reflo

@@ -18,8 +18,8 @@ constexpr double kMmToM = 1e-3;
 Status ParseReflectorRow(const std::string& path, long line, const std::vector<std::string_view>& fields,
                          double default_radius, int diameter_field, Reflector* r) {
   if (!ParseInt(fields[0], &r->id)) {
-    return InputError(path, line, "reflector id '" + std::string(fields[0].substr(0, 40)) +
-                                      "' is not an integer");
+    return InputError(path, line,
+                      "reflector id '" + std::string(fields[0].substr(0, 40)) + "' is not an integer");
   }
   double x_mm, y_mm;
   if (!ParseDouble(fields[1], &x_mm) || !std::isfinite(x_mm)) {
@@ -34,7 +34,8 @@ Status ParseReflectorRow(const std::string& path, long line, const std::vector<s
     double size_mm;
     const std::string_view f = fields[diameter_field];
     if (!ParseDouble(f, &size_mm) || !std::isfinite(size_mm) || size_mm <= 0.0) {
-      return InputError(path, line, "size_mm '" + std::string(f.substr(0, 40)) + "' is not a positive number");
+      return InputError(path, line,
+                        "size_mm '" + std::string(f.substr(0, 40)) + "' is not a positive number");
     }
     r->radius = 0.5 * size_mm * kMmToM;  // size is the reflector's diameter
   }
@@ -84,14 +85,16 @@ StatusOr<ReflectorMap> ReadImkMap(const std::string& path) {
     SplitWhitespace(t, &fields);
     // globID x_mm y_mm type subtype size_mm [layer ...]; columns after size are not used.
     if (fields.size() < 6) {
-      return InputError(path, n, "expected at least 6 fields (globID x_mm y_mm type subtype size_mm), found " +
-                                     std::to_string(fields.size()));
+      return InputError(path, n,
+                        "expected at least 6 fields (globID x_mm y_mm type subtype size_mm), found " +
+                            std::to_string(fields.size()));
     }
     for (int i : {3, 4}) {
       double unused;
       if (!ParseDouble(fields[i], &unused) || !std::isfinite(unused)) {
-        return InputError(path, n, std::string(i == 3 ? "type" : "subtype") + " '" +
-                                       std::string(fields[i].substr(0, 40)) + "' is not a number");
+        return InputError(path, n,
+                          std::string(i == 3 ? "type" : "subtype") + " '" +
+                              std::string(fields[i].substr(0, 40)) + "' is not a number");
       }
     }
     Reflector r;

@@ -27,18 +27,21 @@ StatusOr<std::vector<OdomSample>> ReadOdometry(const std::string& path) {
     if (t.empty()) continue;
     const long n = (*lines)->line_number();
     io_internal::SplitChar(t, ',', &fields);
-    if (fields.size() != 3) return InputError(path, n, "expected 3 fields, found " + std::to_string(fields.size()));
+    if (fields.size() != 3)
+      return InputError(path, n, "expected 3 fields, found " + std::to_string(fields.size()));
     double v[3];
     for (int i = 0; i < 3; ++i) {
       const std::string_view f = io_internal::Trim(fields[i]);
       if (!io_internal::ParseDouble(f, &v[i]) || !std::isfinite(v[i])) {
-        return InputError(path, n, std::string(kNames[i]) + " '" + std::string(f.substr(0, 40)) +
-                                       "' is not a finite number");
+        return InputError(
+            path, n,
+            std::string(kNames[i]) + " '" + std::string(f.substr(0, 40)) + "' is not a finite number");
       }
     }
     if (!samples.empty() && v[0] < samples.back().stamp) {
-      return InputError(path, n, "stamp " + io_internal::FormatShortest(v[0]) + " goes backwards (previous " +
-                                     io_internal::FormatShortest(samples.back().stamp) + ")");
+      return InputError(path, n,
+                        "stamp " + io_internal::FormatShortest(v[0]) + " goes backwards (previous " +
+                            io_internal::FormatShortest(samples.back().stamp) + ")");
     }
     samples.push_back(OdomSample{v[0], v[1], v[2]});
   }

@@ -35,15 +35,16 @@ class PoseCsvWriterImpl : public PoseCsvWriter {
     }
     for (size_t i = 0; i < extra_.size(); ++i) {
       if (r.extra[i].first != extra_[i]) {
-        return Status::Internal(file_->path() + ": extra column '" + r.extra[i].first + "' where the header has '" +
-                                extra_[i] + "'");
+        return Status::Internal(file_->path() + ": extra column '" + r.extra[i].first +
+                                "' where the header has '" + extra_[i] + "'");
       }
     }
     const int status = static_cast<int>(r.status);
     if (status < 0 || status > 5) return Status::Internal(file_->path() + ": status out of range");
     char buffer[256];
-    const int n = std::snprintf(buffer, sizeof(buffer), "%.6f,%.6f,%.6f,%.7f,%d,%.6f,%d", r.stamp,
-                                r.T_map_vehicle.x, r.T_map_vehicle.y, r.T_map_vehicle.theta, status, r.rms, r.matched);
+    const int n =
+        std::snprintf(buffer, sizeof(buffer), "%.6f,%.6f,%.6f,%.7f,%d,%.6f,%d", r.stamp, r.T_map_vehicle.x,
+                      r.T_map_vehicle.y, r.T_map_vehicle.theta, status, r.rms, r.matched);
     if (n < 0 || n >= static_cast<int>(sizeof(buffer))) {
       return Status::InvalidInput(file_->path() + ": pose record too large to write (stamp " +
                                   io_internal::FormatShortest(r.stamp) + ")");
@@ -106,7 +107,8 @@ StatusOr<std::vector<PoseRecord>> ReadPoseCsv(const std::string& path) {
   io_internal::SplitChar(io_internal::Trim(line), ',', &fields);
   bool header_ok = fields.size() >= kNumColumns;
   for (int i = 0; header_ok && i < kNumColumns; ++i) header_ok = io_internal::Trim(fields[i]) == kColumns[i];
-  if (!header_ok) return InputError(path, 1, "expected the header 'stamp,x,y,theta,status,rms,matched[,...]'");
+  if (!header_ok)
+    return InputError(path, 1, "expected the header 'stamp,x,y,theta,status,rms,matched[,...]'");
   std::vector<std::string> extra_names;
   for (size_t i = kNumColumns; i < fields.size(); ++i) {
     const std::string_view name = io_internal::Trim(fields[i]);
@@ -121,31 +123,35 @@ StatusOr<std::vector<PoseRecord>> ReadPoseCsv(const std::string& path) {
     const long n = (*lines)->line_number();
     io_internal::SplitChar(t, ',', &fields);
     if (fields.size() != num_fields) {
-      return InputError(path, n, "expected " + std::to_string(num_fields) + " fields, found " +
-                                     std::to_string(fields.size()));
+      return InputError(
+          path, n,
+          "expected " + std::to_string(num_fields) + " fields, found " + std::to_string(fields.size()));
     }
     double v[kNumColumns];
     for (int i = 0; i < kNumColumns; ++i) {
       if (i == 4 || i == 6) continue;
       if (!io_internal::ParseDouble(io_internal::Trim(fields[i]), &v[i])) {
-        return InputError(path, n, std::string(kColumns[i]) + " '" + std::string(fields[i].substr(0, 40)) +
-                                       "' is not a number");
+        return InputError(
+            path, n,
+            std::string(kColumns[i]) + " '" + std::string(fields[i].substr(0, 40)) + "' is not a number");
       }
       // rms may be nan for a scan without a fix; the pose itself must be finite.
-      if (i != 5 && !std::isfinite(v[i])) return InputError(path, n, std::string(kColumns[i]) + " is not finite");
+      if (i != 5 && !std::isfinite(v[i]))
+        return InputError(path, n, std::string(kColumns[i]) + " is not finite");
     }
     int status = 0, matched = 0;
     if (!io_internal::ParseInt(io_internal::Trim(fields[4]), &status) || status < 0 || status > 5) {
       return InputError(path, n, "status '" + std::string(fields[4].substr(0, 40)) + "' is not 0..5");
     }
     if (!io_internal::ParseInt(io_internal::Trim(fields[6]), &matched) || matched < 0) {
-      return InputError(path, n, "matched '" + std::string(fields[6].substr(0, 40)) +
-                                     "' is not a non-negative integer");
+      return InputError(
+          path, n, "matched '" + std::string(fields[6].substr(0, 40)) + "' is not a non-negative integer");
     }
     if (v[5] < 0.0) return InputError(path, n, "rms is negative");
     if (!records.empty() && v[0] < records.back().stamp) {
-      return InputError(path, n, "stamp " + io_internal::FormatShortest(v[0]) + " goes backwards (previous " +
-                                     io_internal::FormatShortest(records.back().stamp) + ")");
+      return InputError(path, n,
+                        "stamp " + io_internal::FormatShortest(v[0]) + " goes backwards (previous " +
+                            io_internal::FormatShortest(records.back().stamp) + ")");
     }
     PoseRecord r;
     r.stamp = v[0];
@@ -157,7 +163,8 @@ StatusOr<std::vector<PoseRecord>> ReadPoseCsv(const std::string& path) {
       double value;
       const std::string_view f = io_internal::Trim(fields[kNumColumns + i]);
       if (!io_internal::ParseDouble(f, &value)) {
-        return InputError(path, n, extra_names[i] + " '" + std::string(f.substr(0, 40)) + "' is not a number");
+        return InputError(path, n,
+                          extra_names[i] + " '" + std::string(f.substr(0, 40)) + "' is not a number");
       }
       r.extra.emplace_back(extra_names[i], value);
     }

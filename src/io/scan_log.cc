@@ -36,8 +36,8 @@ class NativeScanReader : public ScanReader {
     if (!lines_->Next(&line)) return InputError(lines_->path(), 0, "empty file");
     if (io_internal::Trim(line) != io_internal::kNativeScanHeader) {
       return InputError(lines_->path(), 1,
-                        "expected '" + std::string(io_internal::kNativeScanHeader) + "' as the first line, found '" +
-                            std::string(line.substr(0, 40)) + "'");
+                        "expected '" + std::string(io_internal::kNativeScanHeader) +
+                            "' as the first line, found '" + std::string(line.substr(0, 40)) + "'");
     }
     return Status::Ok();
   }
@@ -66,8 +66,9 @@ class NativeScanReader : public ScanReader {
   Status ParseLine(std::string_view line, Scan* scan) {
     io_internal::SplitWhitespace(line, &fields_);
     if (fields_.size() < 5) {
-      return Error("expected at least 5 fields (stamp angle_min angle_increment time_increment count), found " +
-                   std::to_string(fields_.size()));
+      return Error(
+          "expected at least 5 fields (stamp angle_min angle_increment time_increment count), found " +
+          std::to_string(fields_.size()));
     }
     static const char* kNames[] = {"stamp", "angle_min", "angle_increment", "time_increment"};
     double head[4];
@@ -102,7 +103,8 @@ class NativeScanReader : public ScanReader {
       const std::string_view f = fields_[5 + k];
       double r;
       if (!ParseDouble(f, &r)) {
-        return Error("range " + std::to_string(k) + " '" + std::string(f.substr(0, 40)) + "' is not a number");
+        return Error("range " + std::to_string(k) + " '" + std::string(f.substr(0, 40)) +
+                     "' is not a number");
       }
       if (r < 0.0) return Error("range " + std::to_string(k) + " is negative");
       scan->ranges[k] = r;
@@ -138,8 +140,9 @@ StatusOr<bool> FirstLineIsNative(const std::string& path) {
   const std::string_view t = io_internal::Trim(line);
   if (t == io_internal::kNativeScanHeader) return true;
   if (t.rfind(io_internal::kNativeScanMagic, 0) == 0) {
-    return InputError(path, 1, "unsupported version line '" + std::string(t.substr(0, 40)) + "' (expected '" +
-                                   io_internal::kNativeScanHeader + "')");
+    return InputError(path, 1,
+                      "unsupported version line '" + std::string(t.substr(0, 40)) + "' (expected '" +
+                          io_internal::kNativeScanHeader + "')");
   }
   return false;
 }
@@ -157,7 +160,8 @@ StatusOr<std::unique_ptr<ScanReader>> OpenNativeScanReader(std::unique_ptr<LineR
 
 }  // namespace io_internal
 
-StatusOr<std::unique_ptr<ScanReader>> ScanReader::Open(const std::string& path, const ScanReaderOptions& options) {
+StatusOr<std::unique_ptr<ScanReader>> ScanReader::Open(const std::string& path,
+                                                       const ScanReaderOptions& options) {
   if (!(options.scan_rate_hz > 0.0) || !std::isfinite(options.scan_rate_hz)) {
     return Status::InvalidInput("scan_rate_hz must be a positive number");
   }
@@ -194,9 +198,11 @@ class NativeScanWriter : public ScanWriter {
       return Status::InvalidInput(file_->path() + ": scan has " + std::to_string(scan.ranges.size()) +
                                   " ranges but " + std::to_string(scan.intensities.size()) + " intensities");
     }
-    if (!std::isfinite(scan.stamp) || !std::isfinite(scan.angle_min) || !std::isfinite(scan.angle_increment) ||
-        !std::isfinite(scan.time_increment) || scan.time_increment < 0.0) {
-      return Status::InvalidInput(file_->path() + ": scan header fields must be finite (time_increment >= 0)");
+    if (!std::isfinite(scan.stamp) || !std::isfinite(scan.angle_min) ||
+        !std::isfinite(scan.angle_increment) || !std::isfinite(scan.time_increment) ||
+        scan.time_increment < 0.0) {
+      return Status::InvalidInput(file_->path() +
+                                  ": scan header fields must be finite (time_increment >= 0)");
     }
     if (have_stamp_ && scan.stamp < last_stamp_) {
       return Status::InvalidInput(file_->path() + ": scan stamps must not go backwards");
@@ -205,8 +211,8 @@ class NativeScanWriter : public ScanWriter {
     char buffer[160];
     // Angles and increments with 12 significant digits: 1440 steps of the
     // increment then stay within 1e-8 rad of the writer's angles.
-    const int n = std::snprintf(buffer, sizeof(buffer), "%.6f %.12g %.12g %.12g %d", scan.stamp, scan.angle_min,
-                                scan.angle_increment, scan.time_increment, scan.size());
+    const int n = std::snprintf(buffer, sizeof(buffer), "%.6f %.12g %.12g %.12g %d", scan.stamp,
+                                scan.angle_min, scan.angle_increment, scan.time_increment, scan.size());
     if (n < 0 || n >= static_cast<int>(sizeof(buffer))) {
       return Status::InvalidInput(file_->path() + ": scan stamp " + io_internal::FormatShortest(scan.stamp) +
                                   " is too large to write");
@@ -214,7 +220,8 @@ class NativeScanWriter : public ScanWriter {
     line_ += buffer;
     for (double r : scan.ranges) {
       if (!(r >= 0.0) && !std::isnan(r)) {
-        return Status::InvalidInput(file_->path() + ": negative range in scan at " + std::to_string(scan.stamp));
+        return Status::InvalidInput(file_->path() + ": negative range in scan at " +
+                                    std::to_string(scan.stamp));
       }
       // 0.1 mm resolution; nan/inf print as "nan"/"inf", which the reader takes
       // as no return, and so are ranges Scan::IsReturn() refuses (>= 1e30).

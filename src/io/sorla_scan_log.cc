@@ -30,8 +30,8 @@ constexpr int kMaxBeamsPerRevolution = 100000;
 constexpr int kMaxPlainHeaderLines = 5;
 
 struct Row {
-  double angle = 0.0;      // as written (deg or rad)
-  double distance = 0.0;   // mm
+  double angle = 0.0;     // as written (deg or rad)
+  double distance = 0.0;  // mm
   double intensity = 0.0;
 };
 
@@ -56,7 +56,8 @@ class SorlaScanReader : public ScanReader {
       if (max_abs > kRadianLimit) break;
     }
     if (!deferred_error_.ok() && lookahead_.empty()) return deferred_error_;
-    if (lookahead_.empty()) return InputError(lines_->path(), 0, "no scan rows (angle distance intensity) found");
+    if (lookahead_.empty())
+      return InputError(lines_->path(), 0, "no scan rows (angle distance intensity) found");
     radians_ = max_abs <= kRadianLimit;
     return Status::Ok();
   }
@@ -160,7 +161,8 @@ class SorlaScanReader : public ScanReader {
         return Error("expected 3 fields (angle distance intensity), found " + std::to_string(fields_.size()));
       }
       if (!all_numbers) {
-        return Error("'" + std::string(t.substr(0, 60)) + "' is not three numbers (angle distance intensity)");
+        return Error("'" + std::string(t.substr(0, 60)) +
+                     "' is not three numbers (angle distance intensity)");
       }
       seen_data_ = true;
       if (!std::isfinite(v[0])) return Error("angle is not a finite number");
@@ -183,7 +185,8 @@ class SorlaScanReader : public ScanReader {
     if (line.rfind(kKey, 0) != 0) return Status::Ok();
     const std::string_view type = Trim(line.substr(kKey.size()));
     if (type.empty() || type == "data_capture") return Status::Ok();
-    return Error("file type '" + std::string(type.substr(0, 40)) + "' is not a scan log (expected data_capture)");
+    return Error("file type '" + std::string(type.substr(0, 40)) +
+                 "' is not a scan log (expected data_capture)");
   }
 
   std::unique_ptr<LineReader> lines_;

@@ -20,8 +20,9 @@ Status CheckVersionLine(const std::string& path, const std::string& header) {
   if (t == header) return Status::Ok();
   const std::string magic = header.substr(0, header.find_last_of(' '));
   if (t.rfind(magic, 0) == 0) {
-    return InputError(path, 1, "unsupported version line '" + std::string(t.substr(0, 40)) + "' (expected '" +
-                                   header + "')");
+    return InputError(
+        path, 1,
+        "unsupported version line '" + std::string(t.substr(0, 40)) + "' (expected '" + header + "')");
   }
   return InputError(path, 1, "expected '" + header + "' as the first line");
 }
@@ -38,7 +39,8 @@ Status CheckKeys(const std::string& path, const YAML::Node& node, const char* wh
                  std::initializer_list<const char*> allowed) {
   if (!node.IsMap()) return InputError(path, LineOf(node), std::string(what) + " must be a mapping");
   for (const auto& kv : node) {
-    if (!kv.first.IsScalar()) return InputError(path, LineOf(kv.first), "non-scalar key in " + std::string(what));
+    if (!kv.first.IsScalar())
+      return InputError(path, LineOf(kv.first), "non-scalar key in " + std::string(what));
     const std::string key = kv.first.Scalar();
     bool known = false;
     for (const char* a : allowed) known = known || key == a;
@@ -55,7 +57,8 @@ Status CheckKeys(const std::string& path, const YAML::Node& node, const char* wh
 namespace {
 Status Scalar(const std::string& path, const YAML::Node& parent, const char* key, YAML::Node* out) {
   const YAML::Node node = parent[key];
-  if (!node.IsDefined() || node.IsNull()) return InputError(path, LineOf(parent), std::string("missing '") + key + "'");
+  if (!node.IsDefined() || node.IsNull())
+    return InputError(path, LineOf(parent), std::string("missing '") + key + "'");
   if (!node.IsScalar()) return InputError(path, LineOf(node), std::string("'") + key + "' must be a scalar");
   *out = node;
   return Status::Ok();
@@ -67,8 +70,9 @@ Status ReadNumber(const std::string& path, const YAML::Node& parent, const char*
   Status s = Scalar(path, parent, key, &node);
   if (!s.ok()) return s;
   if (!ParseDouble(node.Scalar(), value) || !std::isfinite(*value)) {
-    return InputError(path, LineOf(node),
-                      std::string("'") + key + "' value '" + node.Scalar().substr(0, 40) + "' is not a finite number");
+    return InputError(
+        path, LineOf(node),
+        std::string("'") + key + "' value '" + node.Scalar().substr(0, 40) + "' is not a finite number");
   }
   return Status::Ok();
 }
@@ -78,8 +82,9 @@ Status ReadInt(const std::string& path, const YAML::Node& parent, const char* ke
   Status s = Scalar(path, parent, key, &node);
   if (!s.ok()) return s;
   if (!ParseInt(node.Scalar(), value)) {
-    return InputError(path, LineOf(node),
-                      std::string("'") + key + "' value '" + node.Scalar().substr(0, 40) + "' is not an integer");
+    return InputError(
+        path, LineOf(node),
+        std::string("'") + key + "' value '" + node.Scalar().substr(0, 40) + "' is not an integer");
   }
   return Status::Ok();
 }
@@ -94,8 +99,8 @@ Status ReadBool(const std::string& path, const YAML::Node& parent, const char* k
   } else if (v == "false" || v == "False" || v == "FALSE") {
     *value = false;
   } else {
-    return InputError(path, LineOf(node), std::string("'") + key + "' value '" + v.substr(0, 40) +
-                                              "' is not true or false");
+    return InputError(path, LineOf(node),
+                      std::string("'") + key + "' value '" + v.substr(0, 40) + "' is not true or false");
   }
   return Status::Ok();
 }

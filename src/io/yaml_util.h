@@ -4,10 +4,10 @@
 #ifndef REFLO_SRC_IO_YAML_UTIL_H_
 #define REFLO_SRC_IO_YAML_UTIL_H_
 
+#include <yaml-cpp/yaml.h>
+
 #include <initializer_list>
 #include <string>
-
-#include <yaml-cpp/yaml.h>
 
 #include "reflo/common/status.h"
 

@@ -1,10 +1,9 @@
 // `reflo evaluate` run as a user would: the real binary, real files.
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 
 #include <cstdio>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "../io/test_util.h"
 #include "reflo/io/map_io.h"
@@ -91,9 +90,10 @@ TEST(EvaluateCli, OffsetPosesAndMapAndMountComparison) {
   mount.T_vehicle_lidar = Pose2(0.502, 0, 0);
   ASSERT_TRUE(WriteMount(dir.File("mount.yaml"), mount).ok());
   ASSERT_TRUE(WriteMount(dir.File("true_mount.yaml"), true_mount).ok());
-  const CliRun run = Evaluate(dir, "--json --poses=" + poses + " --truth=" + truth + " --map=" + dir.File("map.yaml") +
-                                    " --true_map=" + dir.File("true_map.yaml") + " --mount=" + dir.File("mount.yaml") +
-                                    " --true_mount=" + dir.File("true_mount.yaml"));
+  const CliRun run =
+      Evaluate(dir, "--json --poses=" + poses + " --truth=" + truth + " --map=" + dir.File("map.yaml") +
+                        " --true_map=" + dir.File("true_map.yaml") + " --mount=" + dir.File("mount.yaml") +
+                        " --true_mount=" + dir.File("true_mount.yaml"));
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_NE(run.out.find("\"mean_mm\": 12.0000,"), std::string::npos) << run.out;
   EXPECT_NE(run.out.find("\"map_max_mm\": 3.0000,"), std::string::npos) << run.out;
@@ -104,7 +104,8 @@ TEST(EvaluateCli, OffsetPosesAndMapAndMountComparison) {
 TEST(EvaluateCli, BadInputIsExitTwoWithOneLine) {
   TempDir dir;
   const std::string truth = WritePoses(dir, "truth.csv", 0.0);
-  const std::string bad = WriteText(dir.File("bad.csv"), "stamp,x,y,theta,status,rms,matched\n1.0,1,2,0.5,7,0,3\n");
+  const std::string bad =
+      WriteText(dir.File("bad.csv"), "stamp,x,y,theta,status,rms,matched\n1.0,1,2,0.5,7,0,3\n");
   struct Case {
     std::string args;
     std::string must_mention;
@@ -134,8 +135,8 @@ TEST(EvaluateCli, BadInputIsExitTwoWithOneLine) {
 TEST(EvaluateCli, PoseRowsWithoutTruthAreReported) {
   TempDir dir;
   const std::string poses = WritePoses(dir, "poses.csv", 0.0);
-  const std::string truth = WriteText(dir.File("truth.csv"),
-                                      "stamp,x,y,theta,status,rms,matched\n1700000000.049965,1.0,-0.5,0,1,0,5\n");
+  const std::string truth = WriteText(
+      dir.File("truth.csv"), "stamp,x,y,theta,status,rms,matched\n1700000000.049965,1.0,-0.5,0,1,0,5\n");
   const CliRun run = Evaluate(dir, "--json --poses=" + poses + " --truth=" + truth);
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_NE(run.out.find("\"without_truth\": 39,"), std::string::npos) << run.out;

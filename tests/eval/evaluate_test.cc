@@ -1,8 +1,8 @@
 #include "reflo/eval/evaluate.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 namespace reflo {
 namespace {
@@ -33,14 +33,15 @@ TEST(EvaluatePoses, PerfectPosesGiveZeroError) {
 
 TEST(EvaluatePoses, HandComputedStatistics) {
   // Errors 3-4-5 triangles and friends: 0.005, 0.010, 0.0, 0.200 m.
-  const std::vector<PoseRecord> truth = {Row(1.0, 0, 0, 0), Row(2.0, 0, 0, 0), Row(3.0, 0, 0, 0), Row(4.0, 0, 0, 0),
-                                         Row(5.0, 0, 0, 0), Row(6.0, 0, 0, 0), Row(7.0, 0, 0, 0)};
+  const std::vector<PoseRecord> truth = {Row(1.0, 0, 0, 0), Row(2.0, 0, 0, 0), Row(3.0, 0, 0, 0),
+                                         Row(4.0, 0, 0, 0), Row(5.0, 0, 0, 0), Row(6.0, 0, 0, 0),
+                                         Row(7.0, 0, 0, 0)};
   const std::vector<PoseRecord> poses = {
       Row(1.0, 0.003, 0.004, 0.01, NavStatus::kExcellent),
-      Row(2.00005, -0.006, 0.008, -0.02, NavStatus::kGood),   // within the 0.1 ms tolerance
+      Row(2.00005, -0.006, 0.008, -0.02, NavStatus::kGood),  // within the 0.1 ms tolerance
       Row(3.0, 0.0, 0.0, 0.0, NavStatus::kNormal),
-      Row(4.0, 0.0, -0.2, 0.0, NavStatus::kGood),              // false confidence
-      Row(5.0, 9.0, 9.0, 0.0, NavStatus::kMismatch),           // not in the error stats
+      Row(4.0, 0.0, -0.2, 0.0, NavStatus::kGood),     // false confidence
+      Row(5.0, 9.0, 9.0, 0.0, NavStatus::kMismatch),  // not in the error stats
       Row(6.0, 9.0, 9.0, 0.0, NavStatus::kFailure),
       Row(7.0, 9.0, 9.0, 0.0, NavStatus::kNotLocalized),
   };

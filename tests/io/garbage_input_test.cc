@@ -1,10 +1,10 @@
 // Every reader is fed random bytes and randomly damaged valid files: it must
 // return a Status (never crash, hang or read out of bounds - run under ASan),
 // and an error must be the one-line "FILE..." form.
+#include <gtest/gtest.h>
+
 #include <cstdio>
 #include <random>
-
-#include <gtest/gtest.h>
 
 #include "reflo/io/map_io.h"
 #include "reflo/io/mount_io.h"
@@ -65,7 +65,8 @@ const char* const kExtension[] = {".log", ".log", ".log", ".yaml", ".txt", ".imk
 TEST(GarbageInput, ValidSamplesAreAccepted) {
   TempDir dir;
   for (int kind = 0; kind < 9; ++kind) {
-    const std::string path = WriteText(dir.File("valid" + std::to_string(kind) + kExtension[kind]), kValid[kind]);
+    const std::string path =
+        WriteText(dir.File("valid" + std::to_string(kind) + kExtension[kind]), kValid[kind]);
     const Status s = ReadAny(path, kind);
     EXPECT_TRUE(s.ok()) << kind << ": " << s.message();
   }
@@ -91,7 +92,8 @@ TEST(GarbageInput, DamagedAndRandomFilesNeverCrash) {
           text.resize(at);
         } else {
           std::string snippet;
-          for (int k = 0; k < 1 + static_cast<int>(rng() % 12); ++k) snippet += alphabet[rng() % alphabet.size()];
+          for (int k = 0; k < 1 + static_cast<int>(rng() % 12); ++k)
+            snippet += alphabet[rng() % alphabet.size()];
           text.insert(at, snippet);
         }
       } else {  // raw bytes, NULs included

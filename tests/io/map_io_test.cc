@@ -127,25 +127,28 @@ TEST_P(YamlMapMalformed, NamesFileAndLine) {
 #define R3 "  - {id: 1, x: 0, y: 0}\n  - {id: 2, x: 1, y: 0}\n  - {id: 3, x: 0, y: 1}\n"
 INSTANTIATE_TEST_SUITE_P(
     Cases, YamlMapMalformed,
-    ::testing::Values(BadYaml{"no_version", "frame: map\nreflectors:\n" R3, 1},
-                      BadYaml{"wrong_version", "# reflo-map 2\nreflectors:\n" R3, 1},
-                      BadYaml{"unknown_top_key", "# reflo-map 1\nframe: map\ncolour: red\nreflectors:\n" R3, 3},
-                      BadYaml{"unknown_reflector_key", "# reflo-map 1\nreflectors:\n" R3 "  - {id: 4, x: 0, z: 1}\n", 6},
-                      BadYaml{"duplicate_id", "# reflo-map 1\nreflectors:\n" R3 "  - {id: 2, x: 5, y: 5}\n", 6},
-                      BadYaml{"non_number", "# reflo-map 1\nreflectors:\n" R3 "  - {id: 4, x: 1.2x, y: 5}\n", 6},
-                      BadYaml{"nan", "# reflo-map 1\nreflectors:\n" R3 "  - {id: 4, x: .nan, y: 5}\n", 6},
-                      BadYaml{"nan_text", "# reflo-map 1\nreflectors:\n" R3 "  - {id: 4, x: nan, y: 5}\n", 6},
-                      BadYaml{"missing_y", "# reflo-map 1\nreflectors:\n" R3 "  - {id: 4, x: 1}\n", 6},
-                      BadYaml{"zero_id", "# reflo-map 1\nreflectors:\n" R3 "  - {id: 0, x: 1, y: 1}\n", 6},
-                      BadYaml{"negative_id", "# reflo-map 1\nreflectors:\n" R3 "  - {id: -4, x: 1, y: 1}\n", 6},
-                      BadYaml{"fractional_id", "# reflo-map 1\nreflectors:\n" R3 "  - {id: 4.5, x: 1, y: 1}\n", 6},
-                      BadYaml{"negative_radius", "# reflo-map 1\nreflectors:\n" R3 "  - {id: 4, x: 1, y: 1, radius: -1}\n", 6},
-                      BadYaml{"bad_init", "# reflo-map 1\nreflectors:\n" R3 "  - {id: 4, x: 1, y: 1, init: maybe}\n", 6},
-                      BadYaml{"bad_default_radius", "# reflo-map 1\nreflector_radius: 0\nreflectors:\n" R3, 2},
-                      BadYaml{"syntax_error", "# reflo-map 1\nreflectors:\n" R3 "  - {id: 4, x: 1, y: 1\n", 7},
-                      BadYaml{"not_a_list", "# reflo-map 1\nreflectors: 5\n", 2},
-                      BadYaml{"two_reflectors", "# reflo-map 1\nreflectors:\n  - {id: 1, x: 0, y: 0}\n  - {id: 2, x: 1, y: 0}\n", 0},
-                      BadYaml{"no_reflectors_key", "# reflo-map 1\nframe: map\n", 0}),
+    ::testing::Values(
+        BadYaml{"no_version", "frame: map\nreflectors:\n" R3, 1},
+        BadYaml{"wrong_version", "# reflo-map 2\nreflectors:\n" R3, 1},
+        BadYaml{"unknown_top_key", "# reflo-map 1\nframe: map\ncolour: red\nreflectors:\n" R3, 3},
+        BadYaml{"unknown_reflector_key", "# reflo-map 1\nreflectors:\n" R3 "  - {id: 4, x: 0, z: 1}\n", 6},
+        BadYaml{"duplicate_id", "# reflo-map 1\nreflectors:\n" R3 "  - {id: 2, x: 5, y: 5}\n", 6},
+        BadYaml{"non_number", "# reflo-map 1\nreflectors:\n" R3 "  - {id: 4, x: 1.2x, y: 5}\n", 6},
+        BadYaml{"nan", "# reflo-map 1\nreflectors:\n" R3 "  - {id: 4, x: .nan, y: 5}\n", 6},
+        BadYaml{"nan_text", "# reflo-map 1\nreflectors:\n" R3 "  - {id: 4, x: nan, y: 5}\n", 6},
+        BadYaml{"missing_y", "# reflo-map 1\nreflectors:\n" R3 "  - {id: 4, x: 1}\n", 6},
+        BadYaml{"zero_id", "# reflo-map 1\nreflectors:\n" R3 "  - {id: 0, x: 1, y: 1}\n", 6},
+        BadYaml{"negative_id", "# reflo-map 1\nreflectors:\n" R3 "  - {id: -4, x: 1, y: 1}\n", 6},
+        BadYaml{"fractional_id", "# reflo-map 1\nreflectors:\n" R3 "  - {id: 4.5, x: 1, y: 1}\n", 6},
+        BadYaml{"negative_radius", "# reflo-map 1\nreflectors:\n" R3 "  - {id: 4, x: 1, y: 1, radius: -1}\n",
+                6},
+        BadYaml{"bad_init", "# reflo-map 1\nreflectors:\n" R3 "  - {id: 4, x: 1, y: 1, init: maybe}\n", 6},
+        BadYaml{"bad_default_radius", "# reflo-map 1\nreflector_radius: 0\nreflectors:\n" R3, 2},
+        BadYaml{"syntax_error", "# reflo-map 1\nreflectors:\n" R3 "  - {id: 4, x: 1, y: 1\n", 7},
+        BadYaml{"not_a_list", "# reflo-map 1\nreflectors: 5\n", 2},
+        BadYaml{"two_reflectors",
+                "# reflo-map 1\nreflectors:\n  - {id: 1, x: 0, y: 0}\n  - {id: 2, x: 1, y: 0}\n", 0},
+        BadYaml{"no_reflectors_key", "# reflo-map 1\nframe: map\n", 0}),
     [](const auto& info) { return std::string(info.param.name); });
 #undef R3
 
@@ -156,11 +159,14 @@ TEST(SorlaMap, RoundTripWritesTrueCountAndIntegerMm) {
   map.reflectors[1].position = {8.5104, -1.7286};  // rounds to 8510, -1729
   ASSERT_TRUE(WriteMap(path, map).ok());
   const std::string text = ReadText(path);
-  EXPECT_EQ(text.rfind("#File type: reflector_map\n#Reflector map ID: 001\n#Reflector number: 4\n#Last time changed: ", 0),
-            0u)
+  EXPECT_EQ(
+      text.rfind(
+          "#File type: reflector_map\n#Reflector map ID: 001\n#Reflector number: 4\n#Last time changed: ", 0),
+      0u)
       << text;
-  EXPECT_NE(text.find("\n#Ref_ID: x(mm) y(mm)\n1\t1338\t-1666\n2\t8510\t-1729\n300\t0\t0\n4096\t123456\t-78900\n"),
-            std::string::npos)
+  EXPECT_NE(
+      text.find("\n#Ref_ID: x(mm) y(mm)\n1\t1338\t-1666\n2\t8510\t-1729\n300\t0\t0\n4096\t123456\t-78900\n"),
+      std::string::npos)
       << text;
   const auto back = ReadMap(path);
   ASSERT_TRUE(back.ok()) << back.status().message();
@@ -189,19 +195,21 @@ class SorlaMapMalformed : public ::testing::TestWithParam<BadText> {};
 
 TEST_P(SorlaMapMalformed, NamesFileAndLine) {
   TempDir dir;
-  const std::string path =
-      WriteText(dir.File("bad.txt"), std::string("#File type: reflector_map\n1\t0\t0\n2\t1000\t0\n3\t0\t1000\n") +
-                                         GetParam().row + "\n");
+  const std::string path = WriteText(
+      dir.File("bad.txt"),
+      std::string("#File type: reflector_map\n1\t0\t0\n2\t1000\t0\n3\t0\t1000\n") + GetParam().row + "\n");
   EXPECT_TRUE(IsInputError(ReadMap(path).status(), path, 5)) << GetParam().name;
 }
 
 INSTANTIATE_TEST_SUITE_P(Cases, SorlaMapMalformed,
-                         ::testing::Values(BadText{"two_fields", "4\t1000"}, BadText{"four_fields", "4\t1\t2\t3"},
-                                           BadText{"text_id", "four\t1\t2"}, BadText{"fractional_id", "4.5\t1\t2"},
+                         ::testing::Values(BadText{"two_fields", "4\t1000"},
+                                           BadText{"four_fields", "4\t1\t2\t3"},
+                                           BadText{"text_id", "four\t1\t2"},
+                                           BadText{"fractional_id", "4.5\t1\t2"},
                                            BadText{"zero_id", "0\t1\t2"}, BadText{"negative_id", "-4\t1\t2"},
-                                           BadText{"duplicate_id", "2\t5\t5"}, BadText{"junk_x", "4\t1.2x\t2"},
-                                           BadText{"nan_y", "4\t1\tnan"}, BadText{"inf_x", "4\tinf\t2"},
-                                           BadText{"far_away", "4\t1e300\t2"}),
+                                           BadText{"duplicate_id", "2\t5\t5"},
+                                           BadText{"junk_x", "4\t1.2x\t2"}, BadText{"nan_y", "4\t1\tnan"},
+                                           BadText{"inf_x", "4\tinf\t2"}, BadText{"far_away", "4\t1e300\t2"}),
                          [](const auto& info) { return std::string(info.param.name); });
 
 TEST(SorlaMap, FileLevelErrors) {

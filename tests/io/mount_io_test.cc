@@ -33,9 +33,9 @@ TEST(Mount, RoundTripWithSigmaAndComments) {
 
 TEST(Mount, SigmaIsOptionalOnRead) {
   TempDir dir;
-  const std::string path = WriteText(
-      dir.File("m.yaml"),
-      "# reflo-mount 1\nlidar_in_vehicle: {x: 0.500, y: 0.000, yaw: 0.0}     # metres, radians\n");
+  const std::string path =
+      WriteText(dir.File("m.yaml"),
+                "# reflo-mount 1\nlidar_in_vehicle: {x: 0.500, y: 0.000, yaw: 0.0}     # metres, radians\n");
   const auto m = ReadMount(path);
   ASSERT_TRUE(m.ok()) << m.status().message();
   EXPECT_EQ(m->T_vehicle_lidar.x, 0.5);
@@ -47,7 +47,8 @@ TEST(Mount, SigmaIsOptionalOnRead) {
 
 TEST(Mount, YawIsNormalized) {
   TempDir dir;
-  const std::string path = WriteText(dir.File("m.yaml"), "# reflo-mount 1\nlidar_in_vehicle: {x: 0, y: 0, yaw: 6.5}\n");
+  const std::string path =
+      WriteText(dir.File("m.yaml"), "# reflo-mount 1\nlidar_in_vehicle: {x: 0, y: 0, yaw: 6.5}\n");
   const auto m = ReadMount(path);
   ASSERT_TRUE(m.ok());
   EXPECT_NEAR(m->T_vehicle_lidar.theta, 6.5 - 2 * kPi, 1e-12);

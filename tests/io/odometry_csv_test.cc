@@ -15,7 +15,8 @@ TEST(OdometryCsv, RoundTrip) {
   TempDir dir;
   const std::string path = dir.File("odom.csv");
   std::vector<OdomSample> samples;
-  for (int i = 0; i < 100; ++i) samples.push_back({1700000000.01 * 1.0 + 0.01 * i, 1.2034 + 1e-5 * i, 0.0512 - 0.001 * i});
+  for (int i = 0; i < 100; ++i)
+    samples.push_back({1700000000.01 * 1.0 + 0.01 * i, 1.2034 + 1e-5 * i, 0.0512 - 0.001 * i});
   ASSERT_TRUE(WriteOdometry(path, samples).ok());
   EXPECT_EQ(testing::ReadText(path).rfind("stamp,v,omega\n1700000000.010000,1.2034,0.0512\n", 0), 0u);
   const auto back = ReadOdometry(path);
@@ -37,14 +38,10 @@ TEST(OdometryCsv, MalformedNamesFileAndLine) {
     long line;
   };
   const Case cases[] = {
-      {"stamp,v\n" + good, 1},
-      {"stamp,speed,omega\n" + good, 1},
-      {h + good + "2.0,1.2\n", 3},
-      {h + good + "2.0,1.2,0.05,1\n", 3},
-      {h + good + "2.0,fast,0.05\n", 3},
-      {h + good + "2.0,1.2,0.05x\n", 3},
-      {h + good + "2.0,nan,0.05\n", 3},
-      {h + good + "2.0,1.2,inf\n", 3},
+      {"stamp,v\n" + good, 1},           {"stamp,speed,omega\n" + good, 1},
+      {h + good + "2.0,1.2\n", 3},       {h + good + "2.0,1.2,0.05,1\n", 3},
+      {h + good + "2.0,fast,0.05\n", 3}, {h + good + "2.0,1.2,0.05x\n", 3},
+      {h + good + "2.0,nan,0.05\n", 3},  {h + good + "2.0,1.2,inf\n", 3},
       {h + good + "0.5,1.2,0.05\n", 3},
   };
   for (const Case& c : cases) {

@@ -2,12 +2,12 @@
 // streaming memory.
 #include "reflo/io/scan_log.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <limits>
-
-#include <gtest/gtest.h>
 
 #include "test_util.h"
 
@@ -50,9 +50,9 @@ TEST(NativeScanLog, RoundTrip) {
   a.ranges[1] = 0.0;
   a.ranges[2] = std::numeric_limits<double>::quiet_NaN();
   a.ranges[3] = std::numeric_limits<double>::infinity();
-  a.intensities[4] = 812.25;  // non-integral intensities keep their fraction
+  a.intensities[4] = 812.25;                 // non-integral intensities keep their fraction
   a.angle_increment = -0.00436332312998582;  // clockwise scanner
-  Scan b = MakeScan(1700000000.173456, 0);  // a scan without beams is legal
+  Scan b = MakeScan(1700000000.173456, 0);   // a scan without beams is legal
   Scan c = MakeScan(1700000000.223456, 1440);
   const Status written = WriteScans(path, {a, b, c});
   ASSERT_TRUE(written.ok()) << written.message();
@@ -102,9 +102,10 @@ TEST(NativeScanLog, WriterFormatsIntegersAndRanges) {
 
 TEST(NativeScanLog, AcceptsTabsCommentsBlankLinesAndCrlf) {
   TempDir dir;
-  const std::string path = WriteText(dir.File("s.txt"),
-                                     "# reflo-scans 1\r\n# a comment\r\n\r\n1.0\t0  0.1 0.01 2\t 1.5 nan\t10 20\r\n"
-                                     "   \n2.0 0 0.1 0.01 1 inf 0\n");
+  const std::string path =
+      WriteText(dir.File("s.txt"),
+                "# reflo-scans 1\r\n# a comment\r\n\r\n1.0\t0  0.1 0.01 2\t 1.5 nan\t10 20\r\n"
+                "   \n2.0 0 0.1 0.01 1 inf 0\n");
   auto reader = ScanReader::Open(path);
   ASSERT_TRUE(reader.ok()) << reader.status().message();
   Scan s;
@@ -140,25 +141,25 @@ TEST_P(NativeScanLogMalformed, NamesFileAndLine) {
   EXPECT_EQ((*reader)->Next(&s).code(), StatusCode::kInvalidInput);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Cases, NativeScanLogMalformed,
-    ::testing::Values(BadLine{"too_few_fields", "2.0 0 0.1 0.01 2 1.0 2.0 10"},
-                      BadLine{"too_many_fields", "2.0 0 0.1 0.01 2 1.0 2.0 10 20 30"},
-                      BadLine{"header_only_partly", "2.0 0 0.1"},
-                      BadLine{"non_number_range", "2.0 0 0.1 0.01 2 1.0 abc 10 20"},
-                      BadLine{"trailing_junk", "2.0 0 0.1 0.01 2 1.2x 2.0 10 20"},
-                      BadLine{"trailing_junk_stamp", "2.0s 0 0.1 0.01 2 1.0 2.0 10 20"},
-                      BadLine{"negative_count", "2.0 0 0.1 0.01 -1"},
-                      BadLine{"fractional_count", "2.0 0 0.1 0.01 1.5 1.0 10"},
-                      BadLine{"stamp_backwards", "0.5 0 0.1 0.01 2 1.0 2.0 10 20"},
-                      BadLine{"nan_stamp", "nan 0 0.1 0.01 2 1.0 2.0 10 20"},
-                      BadLine{"inf_angle", "2.0 inf 0.1 0.01 2 1.0 2.0 10 20"},
-                      BadLine{"negative_time_increment", "2.0 0 0.1 -0.01 2 1.0 2.0 10 20"},
-                      BadLine{"negative_range", "2.0 0 0.1 0.01 2 -1.0 2.0 10 20"},
-                      BadLine{"negative_intensity", "2.0 0 0.1 0.01 2 1.0 2.0 -10 20"},
-                      BadLine{"nan_intensity", "2.0 0 0.1 0.01 2 1.0 2.0 10 nan"},
-                      BadLine{"huge_count", "2.0 0 0.1 0.01 2000000000 1.0"}),
-    [](const auto& info) { return std::string(info.param.name); });
+INSTANTIATE_TEST_SUITE_P(Cases, NativeScanLogMalformed,
+                         ::testing::Values(BadLine{"too_few_fields", "2.0 0 0.1 0.01 2 1.0 2.0 10"},
+                                           BadLine{"too_many_fields", "2.0 0 0.1 0.01 2 1.0 2.0 10 20 30"},
+                                           BadLine{"header_only_partly", "2.0 0 0.1"},
+                                           BadLine{"non_number_range", "2.0 0 0.1 0.01 2 1.0 abc 10 20"},
+                                           BadLine{"trailing_junk", "2.0 0 0.1 0.01 2 1.2x 2.0 10 20"},
+                                           BadLine{"trailing_junk_stamp", "2.0s 0 0.1 0.01 2 1.0 2.0 10 20"},
+                                           BadLine{"negative_count", "2.0 0 0.1 0.01 -1"},
+                                           BadLine{"fractional_count", "2.0 0 0.1 0.01 1.5 1.0 10"},
+                                           BadLine{"stamp_backwards", "0.5 0 0.1 0.01 2 1.0 2.0 10 20"},
+                                           BadLine{"nan_stamp", "nan 0 0.1 0.01 2 1.0 2.0 10 20"},
+                                           BadLine{"inf_angle", "2.0 inf 0.1 0.01 2 1.0 2.0 10 20"},
+                                           BadLine{"negative_time_increment",
+                                                   "2.0 0 0.1 -0.01 2 1.0 2.0 10 20"},
+                                           BadLine{"negative_range", "2.0 0 0.1 0.01 2 -1.0 2.0 10 20"},
+                                           BadLine{"negative_intensity", "2.0 0 0.1 0.01 2 1.0 2.0 -10 20"},
+                                           BadLine{"nan_intensity", "2.0 0 0.1 0.01 2 1.0 2.0 10 nan"},
+                                           BadLine{"huge_count", "2.0 0 0.1 0.01 2000000000 1.0"}),
+                         [](const auto& info) { return std::string(info.param.name); });
 
 TEST(NativeScanLog, HeaderErrors) {
   TempDir dir;

@@ -1,9 +1,9 @@
 // Legacy SORLA scan logs (interfaces.md section 3, sorla-files.md section 5).
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-
-#include <gtest/gtest.h>
 
 #include "reflo/core/pose2.h"
 #include "reflo/io/scan_log.h"
@@ -27,8 +27,8 @@ std::string Revolution(int rev, int beams, bool radians, const char* eol = "\n",
     const double deg = -180.0 + 360.0 * k / beams;
     const int distance = k == 3 ? 0 : 1000 * (rev + 1) + k;
     if (radians) {
-      std::snprintf(line, sizeof(line), "%.6g\t%d\t%d%s", DegToRad(deg) - (k == 0 ? 4e-6 : 0.0), distance, 300 + k,
-                    eol);
+      std::snprintf(line, sizeof(line), "%.6g\t%d\t%d%s", DegToRad(deg) - (k == 0 ? 4e-6 : 0.0), distance,
+                    300 + k, eol);
     } else {
       std::snprintf(line, sizeof(line), "%.6g\t%d\t%d%s", deg, distance, 300 + k, eol);
     }
@@ -57,8 +57,9 @@ constexpr char kVariantB[] = "#RPLIDAR SCAN DATA\n#COUNT=165\n#Angule\tDistance\
 
 TEST(SorlaScanLog, VariantAFiveHeaderLinesRadians) {
   TempDir dir;
-  const std::string path = WriteText(dir.File("a.txt"), kVariantA + Revolution(0, 1440, true) +
-                                                            Revolution(1, 1440, true) + Revolution(2, 1440, true));
+  const std::string path =
+      WriteText(dir.File("a.txt"), kVariantA + Revolution(0, 1440, true) + Revolution(1, 1440, true) +
+                                       Revolution(2, 1440, true));
   ScanReaderOptions options;
   options.legacy_start_stamp = 100.0;
   Status end;
@@ -97,9 +98,9 @@ TEST(SorlaScanLog, VariantBThreeHeaderLinesDegrees) {
 TEST(SorlaScanLog, VariantCNoHeaderCrlfAndCountedRevolutions) {
   TempDir dir;
   // Revolution 1 lost a beam: counts are counted per revolution, not assumed.
-  const std::string path =
-      WriteText(dir.File("c.txt"), Revolution(0, 1440, false, "\r\n") + Revolution(1, 1440, false, "\r\n", 100) +
-                                       Revolution(2, 1440, false, "\r\n"));
+  const std::string path = WriteText(dir.File("c.txt"), Revolution(0, 1440, false, "\r\n") +
+                                                            Revolution(1, 1440, false, "\r\n", 100) +
+                                                            Revolution(2, 1440, false, "\r\n"));
   ScanReaderOptions options;
   options.scan_rate_hz = 10.0;
   Status end;
@@ -136,9 +137,9 @@ TEST(SorlaScanLog, RadianStartWrittenAsMinus314159CountsAsRevolutionStart) {
 
 TEST(SorlaScanLog, RevolutionWhoseMinus180BeamWasLostStillSplits) {
   TempDir dir;
-  const std::string path = WriteText(dir.File("lost.txt"), Revolution(0, 1440, false) +
-                                                               Revolution(1, 1440, false, "\n", 0) +
-                                                               Revolution(2, 1440, false));
+  const std::string path =
+      WriteText(dir.File("lost.txt"), Revolution(0, 1440, false) + Revolution(1, 1440, false, "\n", 0) +
+                                          Revolution(2, 1440, false));
   Status end;
   const auto scans = ReadAll(path, {}, &end);
   ASSERT_EQ(scans.size(), 3u) << end.message();
@@ -199,7 +200,8 @@ TEST(SorlaScanLog, PartialFirstRevolution) {
 
 TEST(SorlaScanLog, AnyWhitespaceAndNanDistanceIsNoReturn) {
   TempDir dir;
-  const std::string path = WriteText(dir.File("w.txt"), "-180   763 399\n  -179.75\t785  392  \n-179.5 nan 10\n");
+  const std::string path =
+      WriteText(dir.File("w.txt"), "-180   763 399\n  -179.75\t785  392  \n-179.5 nan 10\n");
   Status end;
   const auto scans = ReadAll(path, {}, &end);
   ASSERT_EQ(scans.size(), 1u) << end.message();
@@ -225,16 +227,14 @@ TEST_P(SorlaScanLogMalformed, NamesFileAndLine) {
   EXPECT_TRUE(IsInputError(end, path, 5)) << GetParam().name;
 }
 
-INSTANTIATE_TEST_SUITE_P(Cases, SorlaScanLogMalformed,
-                         ::testing::Values(BadRow{"four_fields", "-179.75\t785\t392\t1"},
-                                           BadRow{"two_fields", "-179.75\t785"},
-                                           BadRow{"text", "-179.75\tfar\t392"},
-                                           BadRow{"trailing_junk", "-179.75\t785\t1.2x"},
-                                           BadRow{"nan_angle", "nan\t785\t392"},
-                                           BadRow{"negative_distance", "-179.75\t-785\t392"},
-                                           BadRow{"negative_intensity", "-179.75\t785\t-392"},
-                                           BadRow{"inf_intensity", "-179.75\t785\tinf"}),
-                         [](const auto& info) { return std::string(info.param.name); });
+INSTANTIATE_TEST_SUITE_P(
+    Cases, SorlaScanLogMalformed,
+    ::testing::Values(BadRow{"four_fields", "-179.75\t785\t392\t1"}, BadRow{"two_fields", "-179.75\t785"},
+                      BadRow{"text", "-179.75\tfar\t392"}, BadRow{"trailing_junk", "-179.75\t785\t1.2x"},
+                      BadRow{"nan_angle", "nan\t785\t392"}, BadRow{"negative_distance", "-179.75\t-785\t392"},
+                      BadRow{"negative_intensity", "-179.75\t785\t-392"},
+                      BadRow{"inf_intensity", "-179.75\t785\tinf"}),
+    [](const auto& info) { return std::string(info.param.name); });
 
 TEST(SorlaScanLog, BadRowAfterGoodRevolutionsInTheLookAhead) {
   TempDir dir;
@@ -256,8 +256,8 @@ TEST(SorlaScanLog, BadRowAfterGoodRevolutionsInTheLookAhead) {
 TEST(SorlaScanLog, NotAScanLog) {
   TempDir dir;
   // A SORLA reflector map is three numbers per row too: its file type gives it away.
-  const std::string map = WriteText(dir.File("map.txt"),
-                                    "#File type: reflector_map\n#Reflector map ID: 001\n1\t1338\t-1666\n");
+  const std::string map =
+      WriteText(dir.File("map.txt"), "#File type: reflector_map\n#Reflector map ID: 001\n1\t1338\t-1666\n");
   Status end;
   ReadAll(map, {}, &end);
   EXPECT_TRUE(IsInputError(end, map, 1)) << end.message();
@@ -270,7 +270,8 @@ TEST(SorlaScanLog, NotAScanLog) {
   ReadAll(prose, {}, &end);
   EXPECT_TRUE(IsInputError(end, prose, 6)) << end.message();
   // A pose CSV handed over as a scan log.
-  const std::string csv = WriteText(dir.File("p.csv"), "stamp,x,y,theta,status,rms,matched\n1.0,1,2,3,1,0,3\n");
+  const std::string csv =
+      WriteText(dir.File("p.csv"), "stamp,x,y,theta,status,rms,matched\n1.0,1,2,3,1,0,3\n");
   ReadAll(csv, {}, &end);
   EXPECT_EQ(end.code(), StatusCode::kInvalidInput) << end.message();
 }

@@ -3,6 +3,7 @@
 #define REFLO_TESTS_IO_TEST_UTIL_H_
 
 #include <dirent.h>
+#include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -12,8 +13,6 @@
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "reflo/common/status.h"
 
@@ -74,11 +73,13 @@ inline bool Exists(const std::string& path) {
 // kInvalidInput with one line that starts "FILE:LINE: " (or "FILE: " for line 0).
 inline ::testing::AssertionResult IsInputError(const Status& s, const std::string& file, long line) {
   if (s.code() != StatusCode::kInvalidInput) {
-    return ::testing::AssertionFailure() << "code " << static_cast<int>(s.code()) << ", message: " << s.message();
+    return ::testing::AssertionFailure()
+           << "code " << static_cast<int>(s.code()) << ", message: " << s.message();
   }
   const std::string prefix = Where(file, line) + ": ";
   if (s.message().rfind(prefix, 0) != 0) {
-    return ::testing::AssertionFailure() << "message '" << s.message() << "' does not start with '" << prefix << "'";
+    return ::testing::AssertionFailure()
+           << "message '" << s.message() << "' does not start with '" << prefix << "'";
   }
   if (s.message().find('\n') != std::string::npos) {
     return ::testing::AssertionFailure() << "message has more than one line: " << s.message();

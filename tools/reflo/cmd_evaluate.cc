@@ -1,12 +1,12 @@
 // `reflo evaluate`: a pose CSV against ground truth (and optionally a map and
 // a mount against the true ones) -> a readable table, or one flat JSON object
 // with --json (units in the key names, null where there is nothing to measure).
+#include <gflags/gflags.h>
+
 #include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
-
-#include <gflags/gflags.h>
 
 #include "command.h"
 #include "reflo/eval/evaluate.h"
@@ -18,7 +18,8 @@ DEFINE_string(poses, "", "pose CSV to evaluate (stamp,x,y,theta,status,rms,match
 DEFINE_string(truth, "", "ground-truth pose CSV (same stamps)");
 DEFINE_string(true_map, "", "true reflector map; with --map, compares the maps by reflector id");
 DEFINE_string(true_mount, "", "true mounting calibration; with --mount, compares the mounts");
-DEFINE_double(stamp_tolerance_s, 1e-4, "a pose row and a truth row match when their stamps differ by at most this");
+DEFINE_double(stamp_tolerance_s, 1e-4,
+              "a pose row and a truth row match when their stamps differ by at most this");
 DEFINE_double(false_confidence_m, 0.100,
               "a localized scan (status 1-3) with a larger position error counts as false confidence");
 DECLARE_string(map);
@@ -129,8 +130,9 @@ void PrintTable(const Report& r) {
   const PoseErrorStats& p = r.poses;
   std::printf("reflo evaluate: %s against %s\n\n", FLAGS_poses.c_str(), FLAGS_truth.c_str());
   std::printf("  scans                         %8d\n", p.scans);
-  std::printf("  with truth                    %8d   (%d without a truth row within %.3g ms; truth has %d rows)\n",
-              p.with_truth, p.without_truth, 1e3 * FLAGS_stamp_tolerance_s, p.truth_rows);
+  std::printf(
+      "  with truth                    %8d   (%d without a truth row within %.3g ms; truth has %d rows)\n",
+      p.with_truth, p.without_truth, 1e3 * FLAGS_stamp_tolerance_s, p.truth_rows);
   std::printf("  localized (status 1-3)        %8d   %.2f %%\n", p.localized, 100.0 * p.localized_share);
   std::printf("  failures (status 4-5)         %8d\n", p.failures);
   std::printf("  not localized (status 0)      %8d\n", p.not_localized);
@@ -143,8 +145,10 @@ void PrintTable(const Report& r) {
     std::printf("  %-22s %10s %10s %10s %10s\n", "", "mean", "RMS", "p95", "max");
     std::printf("  %-22s %10.3f %10.3f %10.3f %10.3f\n", "position error (mm)", 1e3 * p.position_mean,
                 1e3 * p.position_rms, 1e3 * p.position_p95, 1e3 * p.position_max);
-    std::printf("  %-22s %10.3f %10s %10s %10.3f\n", "|x error| (mm)", 1e3 * p.x_mean_abs, "", "", 1e3 * p.x_max_abs);
-    std::printf("  %-22s %10.3f %10s %10s %10.3f\n", "|y error| (mm)", 1e3 * p.y_mean_abs, "", "", 1e3 * p.y_max_abs);
+    std::printf("  %-22s %10.3f %10s %10s %10.3f\n", "|x error| (mm)", 1e3 * p.x_mean_abs, "", "",
+                1e3 * p.x_max_abs);
+    std::printf("  %-22s %10.3f %10s %10s %10.3f\n", "|y error| (mm)", 1e3 * p.y_mean_abs, "", "",
+                1e3 * p.y_max_abs);
     std::printf("  %-22s %10.4f %10s %10s %10.4f\n", "heading error (deg)", RadToDeg(p.heading_mean), "", "",
                 RadToDeg(p.heading_max));
     std::printf("  largest position error at stamp %.6f\n", p.worst_stamp);
@@ -152,8 +156,8 @@ void PrintTable(const Report& r) {
   if (r.has_map) {
     std::printf("\n  map %s against %s\n", FLAGS_map.c_str(), FLAGS_true_map.c_str());
     if (r.map.matched > 0) {
-      std::printf("  reflectors compared          %8d   RMS %.3f mm, mean %.3f mm, max %.3f mm (id %d)\n", r.map.matched,
-                  1e3 * r.map.rms, 1e3 * r.map.mean, 1e3 * r.map.max, r.map.worst_id);
+      std::printf("  reflectors compared          %8d   RMS %.3f mm, mean %.3f mm, max %.3f mm (id %d)\n",
+                  r.map.matched, 1e3 * r.map.rms, 1e3 * r.map.mean, 1e3 * r.map.max, r.map.worst_id);
     } else {
       std::printf("  no reflector id is in both maps\n");
     }
@@ -165,8 +169,8 @@ void PrintTable(const Report& r) {
     std::printf("  error x %.3f mm, y %.3f mm, yaw %.4f deg (position %.3f mm)\n", 1e3 * r.mount.dx,
                 1e3 * r.mount.dy, RadToDeg(r.mount.dyaw), 1e3 * r.mount.position);
     if (r.mount.has_sigma) {
-      std::printf("  in units of the mount's sigma: x %.2f, y %.2f, yaw %.2f\n", r.mount.x_sigmas, r.mount.y_sigmas,
-                  r.mount.yaw_sigmas);
+      std::printf("  in units of the mount's sigma: x %.2f, y %.2f, yaw %.2f\n", r.mount.x_sigmas,
+                  r.mount.y_sigmas, r.mount.yaw_sigmas);
     }
   }
 }
@@ -222,8 +226,8 @@ int RunEvaluate() {
 }  // namespace
 
 REFLO_COMMAND(evaluate, "pose CSV vs ground truth (and map/mount vs true ones) -> error statistics",
-              {"poses", "truth", "map", "true_map", "mount", "true_mount", "stamp_tolerance_s", "false_confidence_m",
-               "json"},
+              {"poses", "truth", "map", "true_map", "mount", "true_mount", "stamp_tolerance_s",
+               "false_confidence_m", "json"},
               RunEvaluate);
 
 }  // namespace reflo::cli

@@ -22,13 +22,13 @@ struct EvaluateOptions {
 
 struct PoseErrorStats {
   // Row counts over every pose row.
-  int scans = 0;              // pose rows
-  int with_truth = 0;         // pose rows with a truth row within the tolerance
-  int without_truth = 0;      // pose rows without one (reported, not dropped silently)
-  int truth_rows = 0;         // rows of the truth file
-  int localized = 0;          // status 1-3
-  int failures = 0;           // status 4-5
-  int not_localized = 0;      // status 0
+  int scans = 0;                 // pose rows
+  int with_truth = 0;            // pose rows with a truth row within the tolerance
+  int without_truth = 0;         // pose rows without one (reported, not dropped silently)
+  int truth_rows = 0;            // rows of the truth file
+  int localized = 0;             // status 1-3
+  int failures = 0;              // status 4-5
+  int not_localized = 0;         // status 0
   double localized_share = 0.0;  // localized / scans, 0..1 (0 when there are no scans)
 
   // Over localized scans that have truth (`evaluated` of them); zero when none.
@@ -53,11 +53,11 @@ PoseErrorStats EvaluatePoses(const std::vector<PoseRecord>& poses, const std::ve
                              const EvaluateOptions& options = {});
 
 struct MapErrorStats {
-  int matched = 0;                  // ids in both maps
-  double rms = 0.0;                 // m, RMS position error over matched ids
-  double mean = 0.0;                // m
-  double max = 0.0;                 // m
-  int worst_id = 0;                 // id of the largest error (0 when none matched)
+  int matched = 0;                       // ids in both maps
+  double rms = 0.0;                      // m, RMS position error over matched ids
+  double mean = 0.0;                     // m
+  double max = 0.0;                      // m
+  int worst_id = 0;                      // id of the largest error (0 when none matched)
   std::vector<int> missing_in_estimate;  // truth ids the estimate lacks
   std::vector<int> extra_in_estimate;    // estimate ids the truth lacks
 };
