@@ -5,6 +5,9 @@
 //    properly: the analytic vertex of the log-parabola (no quantised argmax),
 //    and the range taken to the cylinder's CENTRE (each beam's range is
 //    converted to the centre range it implies for a circle of radius R).
+//    The log-parabola spans the whole lit cluster plus one beam each side;
+//    a saturated plateau that reaches the cluster's edge (no flank on one
+//    side) takes its bearing from the circle fit instead.
 //  - kCircleFit: Gauss-Newton on the centre c with residuals |p_i - c| - R over
 //    the cluster's points; with fewer than three usable points the tangential
 //    position is not observable, so the Gaussian bearing is used.
