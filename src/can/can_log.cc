@@ -95,7 +95,8 @@ void DecodeCandump(const std::vector<Line>& lines, const CanLogOptions& options,
         if (decoder.Add(frame, stamp, &cycle)) c->cycles.push_back(cycle);
         const DecoderCounters& after = decoder.counters();
         if (after.wrong_dlc != before.wrong_dlc) AddError(c, options, line.number, "wrong DLC for this ID");
-        if (after.out_of_range != before.out_of_range) AddError(c, options, line.number, "value out of range");
+        if (after.out_of_range != before.out_of_range)
+          AddError(c, options, line.number, "value out of range");
         if (after.out_of_order != before.out_of_order) {
           AddError(c, options, line.number, "SORLA frame out of order (expected 0x260, 0x245, 0x244)");
         }
@@ -126,8 +127,8 @@ void DecodeSorlaText(const std::vector<Line>& lines, const CanLogOptions& option
   DecodedCycle cycle;
   size_t i = 0;
   while (i < n) {
-    const bool starts_cycle = i + 2 < n && ok[i] && ok[i + 1] && ok[i + 2] && frames[i].dlc == 4 &&
-                              frames[i + 1].dlc == 8;
+    const bool starts_cycle =
+        i + 2 < n && ok[i] && ok[i + 1] && ok[i + 2] && frames[i].dlc == 4 && frames[i + 1].dlc == 8;
     if (!starts_cycle) {
       AddError(c, options, lines[i].number,
                ok[i] ? "line out of place (expected a 4-byte status line followed by an 8-byte position line)"

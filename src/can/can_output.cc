@@ -18,10 +18,12 @@ Status CanOutputOptions::Validate() const {
     const ExtensionFrameOption* out[] = {&extensions.quality, &extensions.velocity, &extensions.covariance,
                                          &extensions.timestamp};
     for (const ExtensionFrameOption* o : out) {
-      if (o->enabled && (o->id == input.set_pose_id || o->id == input.command_id || o->id == input.odometry_id)) {
+      if (o->enabled &&
+          (o->id == input.set_pose_id || o->id == input.command_id || o->id == input.odometry_id)) {
         char hex[16];
         std::snprintf(hex, sizeof(hex), "0x%X", o->id);
-        return Status::InvalidInput(std::string("CAN ID ") + hex + " is used by an output and an input frame");
+        return Status::InvalidInput(std::string("CAN ID ") + hex +
+                                    " is used by an output and an input frame");
       }
     }
     if (socketcan_iface.empty()) {

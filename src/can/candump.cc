@@ -76,8 +76,8 @@ CandumpLine Bad(std::string* error, const char* what) {
 
 size_t FormatCandumpLine(const CanFrame& frame, double stamp, const char* iface, char* buf, size_t size) {
   const SplitStamp t = SplitMicroseconds(stamp, int64_t{9999999999});
-  int n = std::snprintf(buf, size, "(%010lld.%06d) %s %03X#", static_cast<long long>(t.seconds), t.microseconds,
-                        iface, static_cast<unsigned>(frame.id & kMaxStandardId));
+  int n = std::snprintf(buf, size, "(%010lld.%06d) %s %03X#", static_cast<long long>(t.seconds),
+                        t.microseconds, iface, static_cast<unsigned>(frame.id & kMaxStandardId));
   if (n < 0 || static_cast<size_t>(n) >= size) return 0;
   size_t len = static_cast<size_t>(n);
   const int dlc = frame.dlc > kMaxDlc ? kMaxDlc : frame.dlc;

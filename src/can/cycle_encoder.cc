@@ -41,8 +41,7 @@ int CycleEncoder::Encode(const LocalizationResult& result, CycleFrames* frames) 
   // Which pose goes on the wire.
   Pose2 pose;  // zeros: status 0, or nothing good yet
   bool have_pose = false;
-  if (IsLocalized(status) ||
-      (unmatched && sorla_.unmatched_pose == UnmatchedPosePolicy::kSendPrediction)) {
+  if (IsLocalized(status) || (unmatched && sorla_.unmatched_pose == UnmatchedPosePolicy::kSendPrediction)) {
     if (result.T_map_vehicle.allFinite()) {
       pose = result.T_map_vehicle;
       have_pose = true;

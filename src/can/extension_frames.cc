@@ -36,8 +36,8 @@ Status ExtensionFrameOptions::Validate() const {
   const struct {
     const char* name;
     const ExtensionFrameOption* option;
-  } frames[] = {{"quality", &quality}, {"velocity", &velocity}, {"covariance", &covariance},
-                {"timestamp", &timestamp}};
+  } frames[] = {
+      {"quality", &quality}, {"velocity", &velocity}, {"covariance", &covariance}, {"timestamp", &timestamp}};
   for (const auto& a : frames) {
     if (!a.option->enabled) continue;
     char id[16];
@@ -52,8 +52,8 @@ Status ExtensionFrameOptions::Validate() const {
     }
     for (const auto& b : frames) {
       if (&a != &b && b.option->enabled && b.option->id == a.option->id) {
-        return Status::InvalidInput(std::string("CAN ") + a.name + " and " + b.name +
-                                    " frames both use ID " + id);
+        return Status::InvalidInput(std::string("CAN ") + a.name + " and " + b.name + " frames both use ID " +
+                                    id);
       }
     }
   }

@@ -87,8 +87,8 @@ StatusOr<int> OpenCanRawSocket(const std::string& iface) {
   if (bind(fd, reinterpret_cast<struct sockaddr*>(&addr), sizeof(addr)) != 0) {
     const int e = errno;
     close(fd);
-    return Status::Unavailable("cannot bind to CAN interface '" + iface + "' (is it a CAN interface?): " +
-                               ErrnoText(e));
+    return Status::Unavailable("cannot bind to CAN interface '" + iface +
+                               "' (is it a CAN interface?): " + ErrnoText(e));
   }
   return fd;
 }
@@ -99,7 +99,8 @@ StatusOr<std::unique_ptr<SocketCanSink>> SocketCanSink::Open(const SocketCanOpti
   StatusOr<int> fd = OpenCanRawSocket(options.iface);
   if (!fd.ok()) return fd.status();
   const std::string iface = options.iface;
-  return FromDescriptor(*fd, options, [iface]() { return OpenCanRawSocket(iface); }, Clock());
+  return FromDescriptor(
+      *fd, options, [iface]() { return OpenCanRawSocket(iface); }, Clock());
 }
 
 std::unique_ptr<SocketCanSink> SocketCanSink::FromDescriptor(int fd, const SocketCanOptions& options,
@@ -156,7 +157,7 @@ SendResult SocketCanSink::Send(const CanFrame& frame, double /*stamp*/) {
   cf.can_dlc = std::min<uint8_t>(frame.dlc, CAN_MAX_DLEN);
   std::memcpy(cf.data, frame.data.data(), cf.can_dlc);
   const ssize_t n = send_ ? static_cast<ssize_t>(send_(fd_, &cf, sizeof(cf)))
-                         : send(fd_, &cf, sizeof(cf), MSG_DONTWAIT | MSG_NOSIGNAL);
+                          : send(fd_, &cf, sizeof(cf), MSG_DONTWAIT | MSG_NOSIGNAL);
   if (n == static_cast<ssize_t>(sizeof(cf))) {
     backing_off_ = false;
     backoff_s_ = options_.initial_backoff_s;

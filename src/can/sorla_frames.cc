@@ -4,9 +4,7 @@
 
 namespace reflo::can {
 
-bool IsSorlaReservedId(uint32_t id) {
-  return (id >= 0x244 && id <= 0x24A) || id == 0x25F || id == 0x260;
-}
+bool IsSorlaReservedId(uint32_t id) { return (id >= 0x244 && id <= 0x24A) || id == 0x25F || id == 0x260; }
 
 uint8_t SettingsByteForScanRate(double scan_rate_hz) {
   struct Code {

@@ -1,10 +1,9 @@
 // `reflo can-decode` and the CAN flags of `reflo localize`, run as a user would.
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 
 #include <cstdio>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "test_util.h"
 
@@ -47,7 +46,8 @@ TEST(CanDecodeCliTest, SorlaCaptureToPoseCsv) {
   EXPECT_NE(r.output.find("1421 cycles"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("status 0:0 1:32 2:1333 3:1 4:55 5:0"), std::string::npos) << r.output;
   const std::string text = ReadFile(csv);
-  EXPECT_EQ(text.rfind("stamp,x,y,theta,status,rms,matched\n0.000000,5.275000,-0.117000,", 0), 0u) << text.substr(0, 200);
+  EXPECT_EQ(text.rfind("stamp,x,y,theta,status,rms,matched\n0.000000,5.275000,-0.117000,", 0), 0u)
+      << text.substr(0, 200);
   size_t rows = 0;
   for (char c : text) rows += c == '\n';
   EXPECT_EQ(rows, 1422u);
@@ -105,7 +105,8 @@ TEST(LocalizeCanCliTest, MissingInterfaceIsExit2WithoutOutput) {
   const std::string csv = dir + "/poses.csv", log = dir + "/can.log";
   std::remove(csv.c_str());
   std::remove(log.c_str());
-  const std::string inputs = "localize --map=" + dir + "/sim/map.yaml --scans=" + dir + "/sim/scans.log --poses_out=" + csv;
+  const std::string inputs =
+      "localize --map=" + dir + "/sim/map.yaml --scans=" + dir + "/sim/scans.log --poses_out=" + csv;
   r = Reflo(inputs + " --can_log=" + log + " --can_iface=nosuchcan7");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("nosuchcan7"), std::string::npos) << r.output;

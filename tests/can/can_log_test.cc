@@ -1,10 +1,10 @@
 #include "reflo/can/can_log.h"
 
+#include <gtest/gtest.h>
+
 #include <array>
 #include <map>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "reflo/can/candump.h"
 #include "reflo/can/cycle_encoder.h"
@@ -57,8 +57,8 @@ TEST_F(CanDataTest, HandWorkedCycles) {
   struct Expected {
     int cycle, status, y, x, theta;
   };
-  const Expected expected[] = {{0, 2, -117, 5275, -302},  {1, 2, -136, 5396, -300},
-                               {347, 3, -361, 23057, 9},   {600, 2, 62, 34657, 8531},
+  const Expected expected[] = {{0, 2, -117, 5275, -302},     {1, 2, -136, 5396, -300},
+                               {347, 3, -361, 23057, 9},     {600, 2, 62, 34657, 8531},
                                {650, 2, 883, 34298, -16221}, {1366, 4, 564, 1089, 17857}};
   for (const Expected& e : expected) {
     const DecodedCycle& c = contents_->cycles[e.cycle];
@@ -177,8 +177,9 @@ TEST(SorlaTextTest, BadLinesAreCountedAndResynchronised) {
   const std::string good0 = "1 5 1 2\r\n255 255 255 139 0 0 20 155\r\n255 255 254 210\r\n";
   const std::string good1 = "1 5 1 1\r\n0 0 0 1 0 0 0 2\r\n0 0 0 3\r\n";
   // Cycle with a missing status line, a line with a bad byte, garbage, then a good one.
-  const std::string text = good0 + "0 0 0 9 0 0 0 9\r\n0 0 0 9\r\n" + "1 5 1 2\r\n0 0 0 1 0 0 0 256\r\n0 0 0 1\r\n" +
-                           "hello world\r\n1 5 1 2 3 4\r\n" + good1;
+  const std::string text = good0 + "0 0 0 9 0 0 0 9\r\n0 0 0 9\r\n" +
+                           "1 5 1 2\r\n0 0 0 1 0 0 0 256\r\n0 0 0 1\r\n" + "hello world\r\n1 5 1 2 3 4\r\n" +
+                           good1;
   StatusOr<CanLogContents> c = DecodeCanLogText(text, "t.txt", CanLogOptions());
   ASSERT_TRUE(c.ok()) << c.status().message();
   ASSERT_EQ(c->cycles.size(), 2u);
@@ -193,7 +194,8 @@ TEST(SorlaTextTest, BadLinesAreCountedAndResynchronised) {
 TEST(SorlaTextTest, OutOfRangeValuesDropTheCycle) {
   // Status 7 and a heading of 200.00 deg.
   const std::string text =
-      "1 5 1 7\n0 0 0 1 0 0 0 2\n0 0 0 3\n1 5 1 2\n0 0 0 1 0 0 0 2\n0 0 78 32\n1 5 1 2\n0 0 0 1 0 0 0 2\n0 0 0 3\n";
+      "1 5 1 7\n0 0 0 1 0 0 0 2\n0 0 0 3\n1 5 1 2\n0 0 0 1 0 0 0 2\n0 0 78 32\n1 5 1 2\n0 0 0 1 0 0 0 2\n0 0 "
+      "0 3\n";
   StatusOr<CanLogContents> c = DecodeCanLogText(text, "t.txt", CanLogOptions());
   ASSERT_TRUE(c.ok()) << c.status().message();
   EXPECT_EQ(c->cycles.size(), 1u);
@@ -219,7 +221,8 @@ TEST(CandumpLogTest, DecodesCyclesWithExtensionsAndStamps) {
       "(1700000000.049965) can0 260#01050102\n"
       "(1700000000.049965) can0 245#FFFFFF8B0000149B\n"
       "(1700000000.049965) can0 244#FFFFFED2\n"
-      "(1700000000.049965) can0 250#0029070902" "00\n"
+      "(1700000000.049965) can0 250#0029070902"
+      "00\n"
       "(1700000000.099965) can0 260#01050101\n"
       "(1700000000.099965) can0 123#00\n"
       "(1700000000.099965) can0 12345678#00\n"
@@ -239,20 +242,22 @@ TEST(CandumpLogTest, DecodesCyclesWithExtensionsAndStamps) {
   EXPECT_EQ(r.matched, 7);
   EXPECT_FALSE(c->cycles[1].has_quality);
   EXPECT_EQ(c->cycles[1].position.x_mm, 2);
-  EXPECT_EQ(c->other_frames, 1);        // the 29-bit frame
+  EXPECT_EQ(c->other_frames, 1);           // the 29-bit frame
   EXPECT_EQ(c->decoder.other_frames, 1u);  // 0x123
   EXPECT_EQ(c->bad_lines, 0);
 }
 
 TEST(CandumpLogTest, MalformedLinesAreCounted) {
-  const std::string good = "(1.000000) can0 260#01050102\n(1.000000) can0 245#FFFFFF8B0000149B\n"
-                           "(1.000000) can0 244#FFFFFED2\n";
+  const std::string good =
+      "(1.000000) can0 260#01050102\n(1.000000) can0 245#FFFFFF8B0000149B\n"
+      "(1.000000) can0 244#FFFFFED2\n";
   const std::string text = good +
                            "(1.500000) can0 245#FFFFFF8B0000149B\n"  // stray: out of order
                            "(2.000000) can0 260#010501\n"            // wrong DLC
                            "(2.000000) can0 245#FFFFFF8B0000149B\n"  // cycle already broken: not counted
                            "(2.000000) can0 244#FFFFFED2\n"
-                           "garbage\n(3.0 can0 260#01\n(3.000000) can0 2600#01\n(3.000000) can0 260#0G\n" + good;
+                           "garbage\n(3.0 can0 260#01\n(3.000000) can0 2600#01\n(3.000000) can0 260#0G\n" +
+                           good;
   StatusOr<CanLogContents> c = DecodeCanLogText(text, "x.log", CanLogOptions());
   ASSERT_TRUE(c.ok()) << c.status().message();
   EXPECT_EQ(c->cycles.size(), 2u);  // the stray frame does not cost the cycle before it

@@ -1,9 +1,8 @@
 #include "reflo/can/can_output.h"
 
+#include <gtest/gtest.h>
 #include <sys/socket.h>
 #include <unistd.h>
-
-#include <gtest/gtest.h>
 
 #include "reflo/can/can_log.h"
 #include "reflo/can/socketcan_sink.h"

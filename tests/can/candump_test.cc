@@ -1,5 +1,6 @@
 #include "reflo/can/candump.h"
 
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
@@ -8,8 +9,6 @@
 
 #include <cmath>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "test_util.h"
 
@@ -46,7 +45,8 @@ TEST(CandumpParseTest, RoundTrip) {
   CanFrame back;
   double stamp = 0;
   std::string error;
-  ASSERT_EQ(ParseCandumpLine(Line(f, 1700000000.050230), &back, &stamp, &error), CandumpLine::kFrame) << error;
+  ASSERT_EQ(ParseCandumpLine(Line(f, 1700000000.050230), &back, &stamp, &error), CandumpLine::kFrame)
+      << error;
   EXPECT_EQ(back, f);
   EXPECT_DOUBLE_EQ(stamp, 1700000000.050230);
   ASSERT_EQ(ParseCandumpLine("(1.5) can1 1ab#ff00 R", &back, &stamp, &error), CandumpLine::kFrame) << error;
@@ -74,10 +74,10 @@ TEST(CandumpParseTest, MalformedLines) {
       "(.5) can0 123#00",
       "1.0 can0 123#00",
       "(1.0) can0 12300",
-      "(1.0) can0 800#00",       // above 11 bits
-      "(1.0) can0 1234#00",      // 4 digits
+      "(1.0) can0 800#00",   // above 11 bits
+      "(1.0) can0 1234#00",  // 4 digits
       "(1.0) can0 #00",
-      "(1.0) can0 123#0",        // odd digits
+      "(1.0) can0 123#0",                   // odd digits
       "(1.0) can0 123#001122334455667788",  // 9 bytes
       "(1.0) can0 123#zz",
       "(1.0) can0 123#00 extra",

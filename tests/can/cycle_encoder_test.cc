@@ -1,8 +1,8 @@
 #include "reflo/can/cycle_encoder.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "reflo/can/cycle_decoder.h"
 #include "reflo/core/pose2.h"

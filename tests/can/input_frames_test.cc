@@ -66,16 +66,16 @@ TEST(InputFramesTest, BadFramesAreIgnoredAndCounted) {
   c.kind = InputKind::kOdometry;
   bool clamped = false;
   const CanFrame bad[] = {
-      Frame(0x258, {0, 0, 0, 0, 0, 0, 0}),                    // wrong DLC
-      Frame(0x258, {0, 0, 0, 0, 0, 0, 0x46, 0x51}),           // theta 180.01 deg
-      Frame(0x258, {0, 0, 0, 0, 0, 0, 0xB9, 0xAF}),           // theta -180.01 deg
-      Frame(0x259, {}),                                        // wrong DLC
-      Frame(0x259, {1, 0}),                                    // wrong DLC
-      Frame(0x259, {2}),                                       // unknown command
-      Frame(0x25A, {0, 0, 0, 0}),                              // wrong DLC
-      EncodeOdometryFrame(0x25A, 10.5, 0.0, &clamped),         // faster than max_speed
-      EncodeOdometryFrame(0x25A, 0.0, -10.5, &clamped),        // yaw rate too high
-      Frame(0x260, {1, 5, 1, 2}),                              // not an input frame
+      Frame(0x258, {0, 0, 0, 0, 0, 0, 0}),               // wrong DLC
+      Frame(0x258, {0, 0, 0, 0, 0, 0, 0x46, 0x51}),      // theta 180.01 deg
+      Frame(0x258, {0, 0, 0, 0, 0, 0, 0xB9, 0xAF}),      // theta -180.01 deg
+      Frame(0x259, {}),                                  // wrong DLC
+      Frame(0x259, {1, 0}),                              // wrong DLC
+      Frame(0x259, {2}),                                 // unknown command
+      Frame(0x25A, {0, 0, 0, 0}),                        // wrong DLC
+      EncodeOdometryFrame(0x25A, 10.5, 0.0, &clamped),   // faster than max_speed
+      EncodeOdometryFrame(0x25A, 0.0, -10.5, &clamped),  // yaw rate too high
+      Frame(0x260, {1, 5, 1, 2}),                        // not an input frame
       Frame(0x7FF, {}),
   };
   for (const CanFrame& f : bad) EXPECT_FALSE(decoder.Decode(f, 0.0, &c)) << f.id;

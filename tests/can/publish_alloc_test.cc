@@ -1,10 +1,10 @@
 // CanOutput::Publish must not allocate in steady state (it runs once per scan
 // in the live loop). Counts global operator new calls around Publish.
+#include <gtest/gtest.h>
+
 #include <atomic>
 #include <cstdlib>
 #include <new>
-
-#include <gtest/gtest.h>
 
 #include "reflo/can/can_output.h"
 #include "test_util.h"

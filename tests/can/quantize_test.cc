@@ -1,11 +1,11 @@
 #include "reflo/can/quantize.h"
 
-#include <cmath>
-#include <cstdio>
-#include <cstdint>
-#include <limits>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <limits>
 
 #include "reflo/core/pose2.h"
 

@@ -1,6 +1,5 @@
-#include "reflo/can/socketcan_sink.h"
-
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <linux/can.h>
 #include <net/if.h>
 #include <sys/socket.h>
@@ -9,8 +8,7 @@
 #include <cerrno>
 #include <cstring>
 
-#include <gtest/gtest.h>
-
+#include "reflo/can/socketcan_sink.h"
 #include "test_util.h"
 
 namespace reflo::can {
@@ -40,7 +38,8 @@ SocketCanOptions Options() {
 TEST(SocketCanSinkTest, WritesExactStructCanFrameBytes) {
   Pair p = MakePair(SOCK_SEQPACKET);
   auto sink = SocketCanSink::FromDescriptor(p.sink, Options(), nullptr, nullptr);
-  ASSERT_EQ(sink->Send(Frame(0x245, {0xFF, 0xFF, 0xFF, 0x8B, 0x00, 0x00, 0x14, 0x9B}), 0.0), SendResult::kSent);
+  ASSERT_EQ(sink->Send(Frame(0x245, {0xFF, 0xFF, 0xFF, 0x8B, 0x00, 0x00, 0x14, 0x9B}), 0.0),
+            SendResult::kSent);
   ASSERT_EQ(sink->Send(Frame(0x260, {1, 5, 1, 2}), 0.0), SendResult::kSent);
 
   uint8_t buf[64];
@@ -104,7 +103,8 @@ TEST(SocketCanSinkTest, BusDownBacksOffThenRecovers) {
     }
     return send(fd, data, size, MSG_DONTWAIT);
   };
-  auto sink = SocketCanSink::FromDescriptor(p.sink, Options(), nullptr, [&] { return now; }, fake_send);
+  auto sink = SocketCanSink::FromDescriptor(
+      p.sink, Options(), nullptr, [&] { return now; }, fake_send);
   EXPECT_EQ(sink->Send(Frame(0x260, {1}), 0.0), SendResult::kDroppedBusDown);
   EXPECT_EQ(calls, 1);
   // Within the 0.1 s backoff the socket is not touched.

@@ -106,7 +106,8 @@ TEST(SorlaFramesTest, BadFramesAreRejectedWithAReason) {
   EXPECT_EQ(DecodeHeadingFrame(Frame(0x244, {0, 0, 0}), &h), FrameCheck::kWrongDlc);
   EXPECT_EQ(DecodeHeadingFrame(Frame(0x244, {0, 0, 0, 0, 0, 0}), &h), FrameCheck::kWrongDlc);
   EXPECT_EQ(DecodeHeadingFrame(Frame(0x244, {0, 0, 0x46, 0x51}), &h), FrameCheck::kOutOfRange);  // 18001
-  EXPECT_EQ(DecodeHeadingFrame(Frame(0x244, {0xFF, 0xFF, 0xB9, 0xAF}), &h), FrameCheck::kOutOfRange);  // -18001
+  EXPECT_EQ(DecodeHeadingFrame(Frame(0x244, {0xFF, 0xFF, 0xB9, 0xAF}), &h),
+            FrameCheck::kOutOfRange);  // -18001
   ASSERT_EQ(DecodeHeadingFrame(Frame(0x244, {0, 0, 0x46, 0x50}), &h), FrameCheck::kOk);
   EXPECT_EQ(h.theta_cdeg, 18000);
   ASSERT_EQ(DecodeHeadingFrame(Frame(0x244, {0xFF, 0xFF, 0xB9, 0xB0}), &h), FrameCheck::kOk);

@@ -2,13 +2,13 @@
 #ifndef REFLO_TESTS_CAN_TEST_UTIL_H_
 #define REFLO_TESTS_CAN_TEST_UTIL_H_
 
+#include <unistd.h>
+
 #include <cstdio>
 #include <fstream>
 #include <initializer_list>
 #include <sstream>
 #include <string>
-
-#include <unistd.h>
 
 #include "reflo/can/can_frame.h"
 

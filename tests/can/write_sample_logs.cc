@@ -39,13 +39,14 @@ int WriteExtensions(const std::string& dir) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const NavStatus statuses[] = {NavStatus::kNotLocalized, NavStatus::kExcellent, NavStatus::kGood,
-                                NavStatus::kNormal, NavStatus::kMismatch, NavStatus::kFailure};
+                                NavStatus::kNormal,       NavStatus::kMismatch,  NavStatus::kFailure};
   for (int k = 0; k < 36; ++k) {
     LocalizationResult r;
     r.stamp = 1700000000.0 + 0.05 * k + 0.0000004 * k;
     r.status = statuses[k % 6];
     // Large and negative values, headings across +-180 deg.
-    r.T_map_vehicle = Pose2(2000.0 * u(rng), 300.0 * u(rng), DegToRad(179.0 + 3.0 * u(rng)) * (k % 2 ? 1 : -1));
+    r.T_map_vehicle =
+        Pose2(2000.0 * u(rng), 300.0 * u(rng), DegToRad(179.0 + 3.0 * u(rng)) * (k % 2 ? 1 : -1));
     r.rms = 0.5 * (u(rng) + 1.0);
     r.matched = k * 7 % 40;
     r.detected = r.matched + k % 5;
@@ -56,10 +57,11 @@ int WriteExtensions(const std::string& dir) {
     r.covariance << sx * sx, rho * sx * sy, 0, rho * sx * sy, sy * sy, 0, 0, 0, st * st;
     (*out)->Publish(r);
     const bool posed = r.status != NavStatus::kNotLocalized;
-    std::fprintf(csv, "%.6f,%d,%.6f,%.6f,%.6f,%.6f,%d,%d,%.6f,%.6f,%.6f,%d,%.7f,%.7f,%.6f,%.6f,%d,%d\n", r.stamp,
-                 static_cast<int>(r.status), posed ? r.T_map_vehicle.x : 0.0, posed ? r.T_map_vehicle.y : 0.0,
-                 posed ? RadToDeg(r.T_map_vehicle.theta) : 0.0, r.rms, r.matched, r.detected, r.velocity.x(),
-                 r.velocity.y(), r.velocity.z(), r.has_covariance ? 1 : 0, sx, sy, rho, RadToDeg(st), k % 256,
+    std::fprintf(csv, "%.6f,%d,%.6f,%.6f,%.6f,%.6f,%d,%d,%.6f,%.6f,%.6f,%d,%.7f,%.7f,%.6f,%.6f,%d,%d\n",
+                 r.stamp, static_cast<int>(r.status), posed ? r.T_map_vehicle.x : 0.0,
+                 posed ? r.T_map_vehicle.y : 0.0, posed ? RadToDeg(r.T_map_vehicle.theta) : 0.0, r.rms,
+                 r.matched, r.detected, r.velocity.x(), r.velocity.y(), r.velocity.z(),
+                 r.has_covariance ? 1 : 0, sx, sy, rho, RadToDeg(st), k % 256,
                  (r.status == NavStatus::kMismatch || r.status == NavStatus::kFailure) ? 1 : 0);
   }
   std::fclose(csv);

@@ -8,11 +8,11 @@
 // capture (no stamps) cycle_index / --scan_rate_hz. rms and matched come from
 // reflo's quality frame when the log has one, else 0.
 // Bad lines are counted and reported; exit 2 only when the file is unusable.
+#include <gflags/gflags.h>
+
 #include <cstdio>
 #include <memory>
 #include <string>
-
-#include <gflags/gflags.h>
 
 #include "command.h"
 #include "reflo/can/can_log.h"
@@ -67,7 +67,8 @@ int RunCanDecode() {
     return UsageError(kName, "--format must be auto, candump or sorla, got '" + FLAGS_format + "'");
   }
   if (!(FLAGS_scan_rate_hz > 0.0) || FLAGS_scan_rate_hz > 1e6) {
-    return UsageError(kName, "--scan_rate_hz must be a positive number (cycles per second of a SORLA capture)");
+    return UsageError(kName,
+                      "--scan_rate_hz must be a positive number (cycles per second of a SORLA capture)");
   }
   options.capture_rate_hz = FLAGS_scan_rate_hz;
 
@@ -98,19 +99,21 @@ int RunCanDecode() {
   if (FLAGS_json) {
     std::printf(
         "{\"file\": \"%s\", \"format\": \"%s\", \"lines\": %ld, \"cycles\": %zu, \"bad_lines\": %ld, "
-        "\"incomplete_cycles\": %llu, \"other_frames\": %llu, \"status_counts\": [%ld, %ld, %ld, %ld, %ld, %ld]}\n",
+        "\"incomplete_cycles\": %llu, \"other_frames\": %llu, \"status_counts\": [%ld, %ld, %ld, %ld, %ld, "
+        "%ld]}\n",
         JsonEscape(path).c_str(), FormatName(log->format), log->lines, log->cycles.size(), log->bad_lines,
         static_cast<unsigned long long>(d.incomplete_cycles),
         static_cast<unsigned long long>(d.other_frames + static_cast<uint64_t>(log->other_frames)),
         status_counts[0], status_counts[1], status_counts[2], status_counts[3], status_counts[4],
         status_counts[5]);
   } else {
-    std::printf("%s (%s): %zu cycles from %ld lines; status 0:%ld 1:%ld 2:%ld 3:%ld 4:%ld 5:%ld; "
-                "%ld bad lines, %llu incomplete cycles, %llu other frames\n",
-                path.c_str(), FormatName(log->format), log->cycles.size(), log->lines, status_counts[0],
-                status_counts[1], status_counts[2], status_counts[3], status_counts[4], status_counts[5],
-                log->bad_lines, static_cast<unsigned long long>(d.incomplete_cycles),
-                static_cast<unsigned long long>(d.other_frames + static_cast<uint64_t>(log->other_frames)));
+    std::printf(
+        "%s (%s): %zu cycles from %ld lines; status 0:%ld 1:%ld 2:%ld 3:%ld 4:%ld 5:%ld; "
+        "%ld bad lines, %llu incomplete cycles, %llu other frames\n",
+        path.c_str(), FormatName(log->format), log->cycles.size(), log->lines, status_counts[0],
+        status_counts[1], status_counts[2], status_counts[3], status_counts[4], status_counts[5],
+        log->bad_lines, static_cast<unsigned long long>(d.incomplete_cycles),
+        static_cast<unsigned long long>(d.other_frames + static_cast<uint64_t>(log->other_frames)));
   }
   return 0;
 }

@@ -13,8 +13,8 @@ constexpr uint32_t kMaxStandardId = 0x7FF;  // 11-bit identifiers only
 constexpr int kMaxDlc = 8;
 
 struct CanFrame {
-  uint32_t id = 0;  // 11-bit standard identifier (0..0x7FF)
-  uint8_t dlc = 0;  // number of data bytes (0..8)
+  uint32_t id = 0;                      // 11-bit standard identifier (0..0x7FF)
+  uint8_t dlc = 0;                      // number of data bytes (0..8)
   std::array<uint8_t, kMaxDlc> data{};  // bytes beyond dlc are zero
 
   bool operator==(const CanFrame& o) const { return id == o.id && dlc == o.dlc && data == o.data; }

@@ -24,16 +24,16 @@
 namespace reflo::can {
 
 enum class CanLogFormat : uint8_t {
-  kAuto = 0,   // candump when the first non-blank line starts with '(', else SORLA text
+  kAuto = 0,  // candump when the first non-blank line starts with '(', else SORLA text
   kCandump,
   kSorlaText,
 };
 
 struct CanLogOptions {
   CanLogFormat format = CanLogFormat::kAuto;
-  double capture_rate_hz = 20.0;  // Hz, SORLA text capture: cycles per second (for stamps)
+  double capture_rate_hz = 20.0;     // Hz, SORLA text capture: cycles per second (for stamps)
   ExtensionFrameOptions extensions;  // IDs of extension frames to recognise in candump logs
-  int max_reported_errors = 5;    // bad lines kept with their line numbers
+  int max_reported_errors = 5;       // bad lines kept with their line numbers
 
   Status Validate() const;
 };
@@ -46,9 +46,9 @@ struct LineError {
 struct CanLogContents {
   CanLogFormat format = CanLogFormat::kAuto;  // the format actually read
   std::vector<DecodedCycle> cycles;
-  long lines = 0;              // non-blank lines
-  long bad_lines = 0;          // malformed or out of place
-  long other_frames = 0;       // candump: well-formed frames reflo does not decode (29-bit, RTR, FD)
+  long lines = 0;         // non-blank lines
+  long bad_lines = 0;     // malformed or out of place
+  long other_frames = 0;  // candump: well-formed frames reflo does not decode (29-bit, RTR, FD)
   std::vector<LineError> first_errors;
   DecoderCounters decoder;
 };

@@ -21,13 +21,13 @@ namespace reflo::can {
 class SocketCanSink;
 
 struct CanOutputOptions {
-  SorlaFrameOptions sorla;             // the three SORLA frames (device ID, settings, status 4/5 policy)
-  ExtensionFrameOptions extensions;    // quality / velocity / covariance / timestamp, all off by default
-  InputFrameOptions input;             // frames read from the bus (live program), off by default
-  std::string candump_path;            // candump -l log to write; empty = none
-  std::string candump_iface = "can0";  // interface name written in the candump log
-  int candump_flush_every_frames = 60; // frames between flushes of the log's temp file
-  std::string socketcan_iface;         // SocketCAN interface to send on; empty = none
+  SorlaFrameOptions sorla;              // the three SORLA frames (device ID, settings, status 4/5 policy)
+  ExtensionFrameOptions extensions;     // quality / velocity / covariance / timestamp, all off by default
+  InputFrameOptions input;              // frames read from the bus (live program), off by default
+  std::string candump_path;             // candump -l log to write; empty = none
+  std::string candump_iface = "can0";   // interface name written in the candump log
+  int candump_flush_every_frames = 60;  // frames between flushes of the log's temp file
+  std::string socketcan_iface;          // SocketCAN interface to send on; empty = none
   double socketcan_initial_backoff_s = 0.1;  // s, first wait after the interface went down
   double socketcan_max_backoff_s = 5.0;      // s, longest wait between retries
 
@@ -36,10 +36,10 @@ struct CanOutputOptions {
 };
 
 struct CanOutputCounters {
-  uint64_t cycles = 0;          // Publish() calls
-  uint64_t frames = 0;          // frames encoded (each goes to every sink)
-  EncoderCounters encoder;      // clamped values, non-finite poses
-  SinkCounters sinks;           // summed over all sinks
+  uint64_t cycles = 0;      // Publish() calls
+  uint64_t frames = 0;      // frames encoded (each goes to every sink)
+  EncoderCounters encoder;  // clamped values, non-finite poses
+  SinkCounters sinks;       // summed over all sinks
 };
 
 class CanOutput {

@@ -42,9 +42,9 @@ enum class CandumpLine : uint8_t {
 CandumpLine ParseCandumpLine(std::string_view line, CanFrame* frame, double* stamp, std::string* error);
 
 struct CandumpSinkOptions {
-  std::string path;                // the log to write (atomically: temp file, renamed on Close)
-  std::string iface_name = "can0"; // interface name written on every line
-  int flush_every_frames = 60;     // frames between flushes of the temp file (60 = 1 s at 20 Hz, 3 frames)
+  std::string path;                 // the log to write (atomically: temp file, renamed on Close)
+  std::string iface_name = "can0";  // interface name written on every line
+  int flush_every_frames = 60;      // frames between flushes of the temp file (60 = 1 s at 20 Hz, 3 frames)
 
   Status Validate() const;
 };

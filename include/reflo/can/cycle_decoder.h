@@ -37,7 +37,7 @@ struct DecoderCounters {
   uint64_t out_of_order = 0;       // a SORLA frame where it cannot be
   uint64_t wrong_dlc = 0;
   uint64_t out_of_range = 0;
-  uint64_t other_frames = 0;       // IDs that are neither SORLA's nor a known extension
+  uint64_t other_frames = 0;  // IDs that are neither SORLA's nor a known extension
 };
 
 class CycleDecoder {

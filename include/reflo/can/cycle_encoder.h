@@ -51,8 +51,8 @@ using CycleFrames = std::array<CanFrame, kMaxFramesPerCycle>;
 
 struct EncoderCounters {
   uint64_t cycles = 0;
-  uint64_t clamped_cycles = 0;     // some field clamped (e.g. |x| > 2147 km) or not finite
-  uint64_t non_finite_poses = 0;   // pose replaced by the last good one / zeros
+  uint64_t clamped_cycles = 0;    // some field clamped (e.g. |x| > 2147 km) or not finite
+  uint64_t non_finite_poses = 0;  // pose replaced by the last good one / zeros
 };
 
 class CycleEncoder {

@@ -15,9 +15,8 @@
 #ifndef REFLO_CAN_EXTENSION_FRAMES_H_
 #define REFLO_CAN_EXTENSION_FRAMES_H_
 
-#include <cstdint>
-
 #include <Eigen/Core>
+#include <cstdint>
 
 #include "reflo/can/can_frame.h"
 #include "reflo/can/quantize.h"
@@ -43,10 +42,10 @@ struct ExtensionFrameOptions {
 
 // Bits of the quality frame's detail byte.
 enum StatusDetail : uint8_t {
-  kDetailPosePredicted = 0x01,   // status 4/5: pose is the localizer's prediction
-  kDetailPoseHeld = 0x02,        // status 4/5: pose is the last good one, held
-  kDetailCovarianceValid = 0x04, // the covariance frame carries a real value
-  kDetailValueClamped = 0x08,    // some field of this cycle was clamped or not finite
+  kDetailPosePredicted = 0x01,    // status 4/5: pose is the localizer's prediction
+  kDetailPoseHeld = 0x02,         // status 4/5: pose is the last good one, held
+  kDetailCovarianceValid = 0x04,  // the covariance frame carries a real value
+  kDetailValueClamped = 0x08,     // some field of this cycle was clamped or not finite
 };
 
 constexpr uint16_t kSigmaNotAvailable = 0xFFFF;
@@ -75,7 +74,7 @@ struct CovarianceFields {
 };
 
 struct TimestampFields {
-  double stamp = 0.0;    // s
+  double stamp = 0.0;  // s
   uint8_t counter = 0;
 };
 

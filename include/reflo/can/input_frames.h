@@ -27,12 +27,12 @@ class Localizer;
 namespace reflo::can {
 
 struct InputFrameOptions {
-  bool enabled = false;         // when false the live program does not read the bus
-  uint32_t set_pose_id = 0x258; // 11-bit ID of the set-pose frame
-  uint32_t command_id = 0x259;  // 11-bit ID of the command frame
-  uint32_t odometry_id = 0x25A; // 11-bit ID of the wheel-odometry frame
-  double max_speed = 10.0;      // m/s; |v| above is out of range (a forklift does < 3)
-  double max_yaw_rate = 10.0;   // rad/s; |omega| above is out of range
+  bool enabled = false;          // when false the live program does not read the bus
+  uint32_t set_pose_id = 0x258;  // 11-bit ID of the set-pose frame
+  uint32_t command_id = 0x259;   // 11-bit ID of the command frame
+  uint32_t odometry_id = 0x25A;  // 11-bit ID of the wheel-odometry frame
+  double max_speed = 10.0;       // m/s; |v| above is out of range (a forklift does < 3)
+  double max_yaw_rate = 10.0;    // rad/s; |omega| above is out of range
 
   // IDs within 11 bits, distinct, not SORLA's; limits positive.
   Status Validate() const;

@@ -13,9 +13,9 @@
 namespace reflo::can {
 
 enum class QuantizeOutcome : uint8_t {
-  kInRange = 0,   // rounded, no clamping needed
-  kClamped = 1,   // beyond the field's range, clamped to its end
-  kNotFinite = 2, // NaN (sent as 0) or +-inf (clamped)
+  kInRange = 0,    // rounded, no clamping needed
+  kClamped = 1,    // beyond the field's range, clamped to its end
+  kNotFinite = 2,  // NaN (sent as 0) or +-inf (clamped)
 };
 
 struct Quantized {

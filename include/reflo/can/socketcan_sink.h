@@ -45,8 +45,8 @@ enum class ReceiveResult : uint8_t {
 
 class SocketCanSink : public CanSink {
  public:
-  using Clock = std::function<double()>;           // monotonic seconds
-  using Opener = std::function<StatusOr<int>()>;   // a fresh descriptor, for re-opening
+  using Clock = std::function<double()>;          // monotonic seconds
+  using Opener = std::function<StatusOr<int>()>;  // a fresh descriptor, for re-opening
   // send(2) stand-in for tests that need errno values a socketpair cannot
   // produce (ENETDOWN); returns bytes written or -1 with errno set.
   using SendFn = std::function<long(int fd, const void* data, unsigned long size)>;
