@@ -1,10 +1,10 @@
 // Extraction of one 1440-beam R2000-like scan with 15 reflectors (2-16 m)
 // and a dim background: the first stage of the localizer step
 // (target: well under 30 us of the 50 us step budget).
+#include <benchmark/benchmark.h>
+
 #include <random>
 #include <vector>
-
-#include <benchmark/benchmark.h>
 
 #include "../tests/core/core_a_synthetic_scan.h"
 #include "reflo/core/localizer.h"

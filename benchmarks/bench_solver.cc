@@ -1,10 +1,10 @@
 // Pose solves with 15 matched reflectors: the SVD (eq. 26-33) and the
 // range/bearing Gauss-Newton refinement with covariance.
+#include <benchmark/benchmark.h>
+
 #include <cmath>
 #include <random>
 #include <vector>
-
-#include <benchmark/benchmark.h>
 
 #include "reflo/core/pose_solver.h"
 

@@ -1,10 +1,9 @@
 #include "reflo/core/centre_estimator.h"
 
-#include <algorithm>
-#include <cmath>
-
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
 
 #include "reflo/core/pose2.h"
 
@@ -18,7 +17,9 @@ constexpr int kMinSaturatedPlateau = 3;
 
 bool UsableRange(double r) { return r > 0.0 && std::isfinite(r); }
 
-Eigen::Vector2d Polar(double range, double angle) { return {range * std::cos(angle), range * std::sin(angle)}; }
+Eigen::Vector2d Polar(double range, double angle) {
+  return {range * std::cos(angle), range * std::sin(angle)};
+}
 
 bool CentroidBearing(const BeamSample* beams, int count, double* bearing) {
   double w_sum = 0.0, a_sum = 0.0;

@@ -1,9 +1,8 @@
 #include "reflo/core/pose_solver.h"
 
-#include <cmath>
-
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>  // ClassifyGeometry
+#include <cmath>
 
 namespace reflo {
 namespace {
@@ -56,7 +55,8 @@ SolveStatus SolveRigid2D(const PointPair* pairs, int count, Pose2* T_target_sour
   int used = 0;
   for (int i = 0; i < count; ++i) {
     const PointPair& p = pairs[i];
-    if (!Finite(p.p_source) || !Finite(p.p_target) || !std::isfinite(p.weight)) return SolveStatus::kNonFinite;
+    if (!Finite(p.p_source) || !Finite(p.p_target) || !std::isfinite(p.weight))
+      return SolveStatus::kNonFinite;
     if (p.weight <= 0.0) continue;
     w_sum += p.weight;
     mean_s += p.weight * p.p_source;
@@ -110,11 +110,13 @@ Status GaussNewtonOptions::Validate() const {
   if (!(sigma_range > 0.0) || !std::isfinite(sigma_range))
     return Status::InvalidInput("refinement.sigma_range must be > 0 m, got " + std::to_string(sigma_range));
   if (!(sigma_bearing > 0.0) || !std::isfinite(sigma_bearing))
-    return Status::InvalidInput("refinement.sigma_bearing must be > 0 rad, got " + std::to_string(sigma_bearing));
+    return Status::InvalidInput("refinement.sigma_bearing must be > 0 rad, got " +
+                                std::to_string(sigma_bearing));
   if (!std::isfinite(huber_delta))
     return Status::InvalidInput("refinement.huber_delta must be finite (<= 0 disables it)");
   if (!(step_tolerance >= 0.0) || !std::isfinite(step_tolerance))
-    return Status::InvalidInput("refinement.step_tolerance must be >= 0, got " + std::to_string(step_tolerance));
+    return Status::InvalidInput("refinement.step_tolerance must be >= 0, got " +
+                                std::to_string(step_tolerance));
   return Status::Ok();
 }
 
@@ -123,8 +125,9 @@ Status GaussNewtonOptions::Validate() const {
 //   d range / d t = -d^T/|d|,  d range / d theta = 0
 //   d bearing / d t = (d_y, -d_x)/|d|^2,  d bearing / d theta = -1
 // The residual is measured - predicted, so its Jacobian is the negative.
-bool RangeBearingResidual(const RangeBearing& obs, const Pose2& T_map_lidar, const GaussNewtonOptions& options,
-                          Eigen::Vector2d* residual, Eigen::Matrix<double, 2, 3>* jacobian) {
+bool RangeBearingResidual(const RangeBearing& obs, const Pose2& T_map_lidar,
+                          const GaussNewtonOptions& options, Eigen::Vector2d* residual,
+                          Eigen::Matrix<double, 2, 3>* jacobian) {
   const Eigen::Vector2d d = obs.p_map - T_map_lidar.translation();
   const double r2 = d.squaredNorm();
   if (!(r2 > 1e-12) || !std::isfinite(r2)) return false;

@@ -185,11 +185,13 @@ void ReflectorExtractor::SplitAtValleys(const Scan& scan) {
   }
   for (Piece& p : split_) {
     p.front_range = 1e300;
-    for (int u = p.begin; u < p.end; ++u) p.front_range = std::min(p.front_range, scan.ranges[BeamIndex(u, n)]);
+    for (int u = p.begin; u < p.end; ++u)
+      p.front_range = std::min(p.front_range, scan.ranges[BeamIndex(u, n)]);
   }
 }
 
-void ReflectorExtractor::EmitCluster(const Scan& scan, const Piece& piece, std::vector<Detection>* detections) {
+void ReflectorExtractor::EmitCluster(const Scan& scan, const Piece& piece,
+                                     std::vector<Detection>* detections) {
   const int n = scan.size();
   const double inc = scan.angle_increment;
   const double R = options_.reflector_radius;
@@ -230,7 +232,7 @@ void ReflectorExtractor::EmitCluster(const Scan& scan, const Piece& piece, std::
     s.intensity = std::isfinite(I) && I > 0.0 ? I : 0.0;
     const bool in_piece = u >= piece.begin && u < piece.end;
     s.role = in_piece && s.range > 0.0 && s.range <= core_limit ? BeamSample::Role::kCore
-                                                                  : BeamSample::Role::kContext;
+                                                                : BeamSample::Role::kContext;
     if (s.role == BeamSample::Role::kCore) {
       ++core_with_range;
       if (s.intensity > peak_intensity) {
@@ -241,7 +243,8 @@ void ReflectorExtractor::EmitCluster(const Scan& scan, const Piece& piece, std::
     samples_.push_back(s);
   }
   CentreEstimate est;
-  if (peak < 0 || !EstimateCentre(samples_.data(), static_cast<int>(samples_.size()), peak, centre_options_, &est) ||
+  if (peak < 0 ||
+      !EstimateCentre(samples_.data(), static_cast<int>(samples_.size()), peak, centre_options_, &est) ||
       !(est.range > 0.0)) {
     ++stats_.rejected_no_centre;
     return;
@@ -290,8 +293,8 @@ void ReflectorExtractor::Extract(const Scan& scan, std::vector<Detection>* detec
   for (int k = 0; k < n; ++k) {
     const double r = scan.ranges[k];
     const double I = scan.intensities[k];
-    const bool c = Scan::IsReturn(r) && std::isfinite(r) && r >= options_.min_range && r <= options_.max_range &&
-                   std::isfinite(I) && I >= options_.min_intensity;
+    const bool c = Scan::IsReturn(r) && std::isfinite(r) && r >= options_.min_range &&
+                   r <= options_.max_range && std::isfinite(I) && I >= options_.min_intensity;
     candidate_[k] = c ? 1 : 0;
     stats_.candidates += c ? 1 : 0;
   }

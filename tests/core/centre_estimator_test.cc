@@ -2,13 +2,13 @@
 // synthetic scans, and the bad cases of the Gaussian fit.
 #include "reflo/core/centre_estimator.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <random>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "core_a_synthetic_scan.h"
 #include "reflo/core/localizer.h"
@@ -77,7 +77,8 @@ TEST(CentreEstimatorTest, MeasureBothMethods) {
   // (Gaussian) in the plain scene: measured pos RMS 1.92 / 2.94 / 10.90 /
   // 20.86 mm at 2 / 5 / 10 / 20 m (seed 7); bounds 1.5x.
   const double ranges[] = {2.0, 5.0, 10.0, 20.0};
-  std::printf("method      range  det   range_bias_mm range_std_mm bearing_bias_mrad bearing_std_mrad pos_rms_mm\n");
+  std::printf(
+      "method      range  det   range_bias_mm range_std_mm bearing_bias_mrad bearing_std_mrad pos_rms_mm\n");
   SceneOptions saturated = NoisyScene();
   saturated.reflector_intensity = 8000.0;  // clamps at 4095 near the centre
   SceneOptions footprint = NoisyScene();
@@ -103,9 +104,9 @@ TEST(CentreEstimatorTest, MeasureBothMethods) {
           EXPECT_LT(e.pos_rms, bound) << "range " << r;
           EXPECT_LT(std::abs(e.range_bias), r < 15 ? 0.0015 : 0.0075) << "range " << r;
         }
-        std::printf("%-10s %5.1f %4d/%d %12.2f %12.2f %16.3f %16.3f %10.2f\n", ToString(m), r, e.detected, e.trials,
-                    e.range_bias * 1e3, e.range_std * 1e3, e.bearing_bias * 1e3, e.bearing_std * 1e3,
-                    e.pos_rms * 1e3);
+        std::printf("%-10s %5.1f %4d/%d %12.2f %12.2f %16.3f %16.3f %10.2f\n", ToString(m), r, e.detected,
+                    e.trials, e.range_bias * 1e3, e.range_std * 1e3, e.bearing_bias * 1e3,
+                    e.bearing_std * 1e3, e.pos_rms * 1e3);
       }
     }
   }
@@ -182,7 +183,8 @@ void MeasureWithSimulator(double range, int trials, ErrorStats out[2]) {
 }
 
 TEST(CentreEstimatorTest, MeasureBothMethodsOnTheSimulator) {
-  std::printf("reflo_sim   range  det   range_bias_mm range_std_mm bearing_bias_mrad bearing_std_mrad pos_rms_mm\n");
+  std::printf(
+      "reflo_sim   range  det   range_bias_mm range_std_mm bearing_bias_mrad bearing_std_mrad pos_rms_mm\n");
   const double ranges[] = {2.0, 5.0, 10.0, 20.0};
 
   for (int i = 0; i < 4; ++i) {
@@ -190,9 +192,9 @@ TEST(CentreEstimatorTest, MeasureBothMethodsOnTheSimulator) {
     MeasureWithSimulator(ranges[i], 150, e);
     for (int m = 0; m < 2; ++m) {
       std::printf("%-10s %5.1f %4d/%d %12.2f %12.2f %16.3f %16.3f %10.2f\n",
-                  ToString(m == 0 ? CentreMethod::kGaussian : CentreMethod::kCircleFit), ranges[i], e[m].detected,
-                  e[m].trials, e[m].range_bias * 1e3, e[m].range_std * 1e3, e[m].bearing_bias * 1e3,
-                  e[m].bearing_std * 1e3, e[m].pos_rms * 1e3);
+                  ToString(m == 0 ? CentreMethod::kGaussian : CentreMethod::kCircleFit), ranges[i],
+                  e[m].detected, e[m].trials, e[m].range_bias * 1e3, e[m].range_std * 1e3,
+                  e[m].bearing_bias * 1e3, e[m].bearing_std * 1e3, e[m].pos_rms * 1e3);
 
       EXPECT_GE(e[m].detected, ranges[i] < 15.0 ? e[m].trials : e[m].trials / 2);
     }

@@ -5,12 +5,11 @@
 #ifndef REFLO_TESTS_CORE_CORE_A_SYNTHETIC_SCAN_H_
 #define REFLO_TESTS_CORE_CORE_A_SYNTHETIC_SCAN_H_
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "reflo/core/types.h"
 
@@ -21,26 +20,26 @@ struct Cylinder {
   double radius = 0.040;   // m
 };
 
-struct Strip {  // flat retro-reflective strip (e.g. a safety vest, tape on a rack)
+struct Strip {           // flat retro-reflective strip (e.g. a safety vest, tape on a rack)
   Eigen::Vector2d a, b;  // m, end points
 };
 
 struct SceneOptions {
   int beams = 1440;
-  double angle_min = -kPi;                   // rad
-  bool clockwise = false;                    // negative angle increment
+  double angle_min = -kPi;  // rad
+  bool clockwise = false;   // negative angle increment
   double rate_hz = 20.0;
-  double background_range = 0.0;             // m, 0: no background returns
+  double background_range = 0.0;  // m, 0: no background returns
   double background_intensity = 300.0;
-  double reflector_intensity = 3000.0;       // at normal incidence
-  double incidence_exponent = 2.0;           // I = I0 cos(incidence)^k
+  double reflector_intensity = 3000.0;  // at normal incidence
+  double incidence_exponent = 2.0;      // I = I0 cos(incidence)^k
   double saturation = 4095.0;
-  double range_sigma = 0.0;                  // m
-  double intensity_sigma = 0.0;              // relative
-  double beam_width = 0.0;                   // rad, full footprint; 0: ideal ray
-  int sub_rays = 5;                          // across the footprint when beam_width > 0 (<= 16)
-  double mixing_distance = 0.5;              // m, echoes closer than this merge into one
-  double max_range = 30.0;                   // m
+  double range_sigma = 0.0;      // m
+  double intensity_sigma = 0.0;  // relative
+  double beam_width = 0.0;       // rad, full footprint; 0: ideal ray
+  int sub_rays = 5;              // across the footprint when beam_width > 0 (<= 16)
+  double mixing_distance = 0.5;  // m, echoes closer than this merge into one
+  double max_range = 30.0;       // m
 };
 
 struct Hit {
@@ -74,7 +73,8 @@ inline Hit CastRay(double angle, const std::vector<Cylinder>& cylinders, const s
     if (t <= 0.0 || v < 0.0 || v > 1.0 || t >= best.range) continue;
     const Eigen::Vector2d n = Eigen::Vector2d(-d.y(), d.x()).normalized();
     best.range = t;
-    best.intensity = o.reflector_intensity * std::pow(std::abs(u.dot(n)), 0.5);  // retro-reflective: flat falloff
+    best.intensity =
+        o.reflector_intensity * std::pow(std::abs(u.dot(n)), 0.5);  // retro-reflective: flat falloff
   }
   if (best.range > 1e299) {
     if (o.background_range > 0.0) return {o.background_range, o.background_intensity};
@@ -109,12 +109,14 @@ inline Scan MakeScan(const std::vector<Cylinder>& cylinders, const std::vector<S
       for (int j = 0; j < m; ++j) {
         const double off = o.beam_width * ((j + 0.5) / m - 0.5);
         sub[j] = CastRay(a + off, cylinders, strips, o);
-        if (sub[j].range > 0.0 && (strongest < 0 || sub[j].intensity > sub[strongest].intensity)) strongest = j;
+        if (sub[j].range > 0.0 && (strongest < 0 || sub[j].intensity > sub[strongest].intensity))
+          strongest = j;
       }
       if (strongest >= 0) {
         double w_sum = 0.0, r_sum = 0.0;
         for (int j = 0; j < m; ++j) {
-          if (sub[j].range <= 0.0 || std::abs(sub[j].range - sub[strongest].range) > o.mixing_distance) continue;
+          if (sub[j].range <= 0.0 || std::abs(sub[j].range - sub[strongest].range) > o.mixing_distance)
+            continue;
           w_sum += sub[j].intensity;
           r_sum += sub[j].intensity * sub[j].range;
         }

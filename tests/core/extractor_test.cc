@@ -1,6 +1,6 @@
 // Reflector extraction against exact geometry (core_a_synthetic_scan.h) and
 // bad input.
-#include "reflo/core/reflector_extractor.h"
+#include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
@@ -8,10 +8,9 @@
 #include <random>
 #include <vector>
 
-#include <gtest/gtest.h>
-
 #include "core_a_synthetic_scan.h"
 #include "reflo/core/localizer.h"
+#include "reflo/core/reflector_extractor.h"
 
 namespace reflo {
 namespace {
@@ -98,7 +97,8 @@ TEST(ExtractorTest, ClockwiseScanGivesTheSameReflectors) {
   SceneOptions cw = ccw;
   cw.clockwise = true;
   cw.angle_min = kPi;
-  const std::vector<Cylinder> cyl = {{AtPolar(3.0, 0.3), kR}, {AtPolar(7.0, -1.9), kR}, {AtPolar(2.0, kPi), kR}};
+  const std::vector<Cylinder> cyl = {
+      {AtPolar(3.0, 0.3), kR}, {AtPolar(7.0, -1.9), kR}, {AtPolar(2.0, kPi), kR}};
   const auto a = Extract(MakeScan(cyl, {}, ccw));
   const auto b = Extract(MakeScan(cyl, {}, cw));
   ASSERT_EQ(a.size(), 3u);

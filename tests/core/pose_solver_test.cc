@@ -1,14 +1,14 @@
 // SVD pose solve, Gauss-Newton refinement with covariance, geometry checks.
 #include "reflo/core/pose_solver.h"
 
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <random>
 #include <vector>
-
-#include <Eigen/Dense>
-#include <gtest/gtest.h>
 
 namespace reflo {
 namespace {
@@ -63,8 +63,7 @@ TEST(SolveRigid2DTest, MatchesTheTextbookSvdWithNoiseAndWeights) {
   for (int trial = 0; trial < 50; ++trial) {
     const Pose2 T_true(n(rng) * 100, n(rng) * 100, n(rng) * 300);
     std::vector<PointPair> pairs;
-    for (const auto& p : Layout())
-      pairs.push_back({p, T_true * p + Eigen::Vector2d(n(rng), n(rng)), w(rng)});
+    for (const auto& p : Layout()) pairs.push_back({p, T_true * p + Eigen::Vector2d(n(rng), n(rng)), w(rng)});
     Pose2 T;
     ASSERT_EQ(SolveRigid2D(pairs.data(), pairs.size(), &T, nullptr), SolveStatus::kOk);
     const Pose2 ref = SvdReference(pairs);
@@ -161,7 +160,8 @@ TEST(SolveRigid2DTest, BadInput) {
   EXPECT_EQ(ClassifyGeometry(nan_pts, 3, 0.1), Geometry::kCoincident);
 }
 
-std::vector<RangeBearing> Observe(const Pose2& T_map_lidar, double sigma_r, double sigma_b, std::mt19937* rng) {
+std::vector<RangeBearing> Observe(const Pose2& T_map_lidar, double sigma_r, double sigma_b,
+                                  std::mt19937* rng) {
   std::normal_distribution<double> n(0.0, 1.0);
   std::vector<RangeBearing> obs;
   const Pose2 T_lidar_map = T_map_lidar.inverse();
@@ -189,8 +189,10 @@ TEST(GaussNewtonTest, JacobianMatchesNumericDifferentiation) {
       double dp[3] = {0, 0, 0};
       dp[k] = h;
       Eigen::Vector2d ep, em;
-      ASSERT_TRUE(RangeBearingResidual(o, Pose2(T.x + dp[0], T.y + dp[1], T.theta + dp[2]), opt, &ep, nullptr));
-      ASSERT_TRUE(RangeBearingResidual(o, Pose2(T.x - dp[0], T.y - dp[1], T.theta - dp[2]), opt, &em, nullptr));
+      ASSERT_TRUE(
+          RangeBearingResidual(o, Pose2(T.x + dp[0], T.y + dp[1], T.theta + dp[2]), opt, &ep, nullptr));
+      ASSERT_TRUE(
+          RangeBearingResidual(o, Pose2(T.x - dp[0], T.y - dp[1], T.theta - dp[2]), opt, &em, nullptr));
       const Eigen::Vector2d numeric = (ep - em) / (2 * h);
       // Central differences: truncation ~h^2 * |d3e| and rounding ~eps*|e|/h;
       // residuals are whitened (x 1/sigma ~ 1e3), so compare relatively.
@@ -264,7 +266,8 @@ TEST(GaussNewtonTest, HuberLimitsAWrongMatch) {
   auto obs = Observe(T_true, 0, 0, nullptr);
   obs[3].range += 0.3;  // one wrong association, 60 sigma
   Pose2 T_huber = T_true, T_ls = T_true;
-  ASSERT_EQ(RefinePoseRangeBearing(obs.data(), obs.size(), opt, &T_huber, nullptr, nullptr), SolveStatus::kOk);
+  ASSERT_EQ(RefinePoseRangeBearing(obs.data(), obs.size(), opt, &T_huber, nullptr, nullptr),
+            SolveStatus::kOk);
   GaussNewtonOptions ls = opt;
   ls.huber_delta = 0.0;
   ASSERT_EQ(RefinePoseRangeBearing(obs.data(), obs.size(), ls, &T_ls, nullptr, nullptr), SolveStatus::kOk);
@@ -281,7 +284,8 @@ TEST(GaussNewtonTest, BadInputAndDegenerateGeometry) {
   EXPECT_EQ(RefinePoseRangeBearing(obs.data(), 1, opt, &T, nullptr, nullptr), SolveStatus::kTooFewPoints);
   auto bad = obs;
   bad[2].range = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(RefinePoseRangeBearing(bad.data(), bad.size(), opt, &T, nullptr, nullptr), SolveStatus::kNonFinite);
+  EXPECT_EQ(RefinePoseRangeBearing(bad.data(), bad.size(), opt, &T, nullptr, nullptr),
+            SolveStatus::kNonFinite);
   Pose2 nan_pose(std::numeric_limits<double>::quiet_NaN(), 0, 0);
   EXPECT_EQ(RefinePoseRangeBearing(obs.data(), obs.size(), opt, &nan_pose, nullptr, nullptr),
             SolveStatus::kNonFinite);
@@ -293,7 +297,8 @@ TEST(GaussNewtonTest, BadInputAndDegenerateGeometry) {
   }
   Pose2 keep(1, 1, 0);
   Eigen::Matrix3d cov = Eigen::Matrix3d::Constant(7.0);
-  EXPECT_EQ(RefinePoseRangeBearing(bad.data(), bad.size(), opt, &keep, &cov, nullptr), SolveStatus::kDegenerate);
+  EXPECT_EQ(RefinePoseRangeBearing(bad.data(), bad.size(), opt, &keep, &cov, nullptr),
+            SolveStatus::kDegenerate);
   EXPECT_EQ(keep.x, 1.0);
   EXPECT_EQ(cov(0, 0), 7.0);
 }

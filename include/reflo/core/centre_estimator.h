@@ -40,17 +40,17 @@ struct BeamSample {
 
 struct CentreOptions {
   CentreMethod method = CentreMethod::kGaussian;  // chosen by measurement, see centre_estimator_test.cc
-  double reflector_radius = 0.040;                 // m
-  int circle_iterations = 5;                       // Gauss-Newton steps of the circle fit
+  double reflector_radius = 0.040;                // m
+  int circle_iterations = 5;                      // Gauss-Newton steps of the circle fit
   // Circle-fit points whose range is implausible for the beam's angle offset
   // (|r sin(phi)| beyond this share of R) are grazing hits: left out.
-  double max_grazing_fraction = 0.95;              // dimensionless, (0, 1]
+  double max_grazing_fraction = 0.95;  // dimensionless, (0, 1]
 };
 
 struct CentreEstimate {
   Eigen::Vector2d p_lidar = Eigen::Vector2d::Zero();  // m, cylinder centre
-  double range = 0.0;    // m, of the centre
-  double bearing = 0.0;  // rad, same (unwrapped) angle convention as the input
+  double range = 0.0;                                 // m, of the centre
+  double bearing = 0.0;                               // rad, same (unwrapped) angle convention as the input
   double fit_rms = 0.0;  // m, RMS of |p_i - c| - R over the core points (0 with < 2 points)
   int used_points = 0;   // core points that entered the range / circle estimate
 };

@@ -19,7 +19,7 @@ namespace reflo {
 struct PointPair {
   Eigen::Vector2d p_source = Eigen::Vector2d::Zero();  // m, e.g. p_lidar
   Eigen::Vector2d p_target = Eigen::Vector2d::Zero();  // m, e.g. p_map
-  double weight = 1.0;                                  // >= 0, relative
+  double weight = 1.0;                                 // >= 0, relative
 };
 
 enum class SolveStatus {
@@ -41,14 +41,14 @@ SolveStatus SolveRigid2D(const PointPair* pairs, int count, Pose2* T_target_sour
 // One matched reflector for the range/bearing refinement.
 struct RangeBearing {
   Eigen::Vector2d p_map = Eigen::Vector2d::Zero();  // m, mapped cylinder centre
-  double range = 0.0;    // m, measured range of the centre in the LiDAR frame
-  double bearing = 0.0;  // rad, measured bearing in the LiDAR frame
+  double range = 0.0;                               // m, measured range of the centre in the LiDAR frame
+  double bearing = 0.0;                             // rad, measured bearing in the LiDAR frame
 };
 
 struct GaussNewtonOptions {
-  int max_iterations = 5;         // Gauss-Newton steps at most
-  double sigma_range = 0.005;     // m, 1-sigma range noise of a centre
-  double sigma_bearing = 0.001;   // rad, 1-sigma bearing noise of a centre
+  int max_iterations = 5;        // Gauss-Newton steps at most
+  double sigma_range = 0.005;    // m, 1-sigma range noise of a centre
+  double sigma_bearing = 0.001;  // rad, 1-sigma bearing noise of a centre
   // Huber threshold on the whitened residual (sigma units); <= 0 disables it.
   double huber_delta = 3.0;
   // Stop when a step moves less than this, m (and rad for theta).
@@ -60,8 +60,9 @@ struct GaussNewtonOptions {
 // Residual (measured - predicted) whitened by the sigmas, and its Jacobian
 // with respect to (x, y, theta) of T_map_lidar. Exposed for the numeric
 // Jacobian test. Returns false when the map point coincides with the LiDAR.
-bool RangeBearingResidual(const RangeBearing& obs, const Pose2& T_map_lidar, const GaussNewtonOptions& options,
-                          Eigen::Vector2d* residual, Eigen::Matrix<double, 2, 3>* jacobian);
+bool RangeBearingResidual(const RangeBearing& obs, const Pose2& T_map_lidar,
+                          const GaussNewtonOptions& options, Eigen::Vector2d* residual,
+                          Eigen::Matrix<double, 2, 3>* jacobian);
 
 // Gauss-Newton on the range/bearing residuals from the initial *T_map_lidar.
 // covariance (may be null): (J^T W J)^-1 at the solution for (x, y, theta)

@@ -35,33 +35,33 @@ struct ExtractorOptions {
   double min_intensity = 800;       // R2000 counts, SORLA ref_detect_thres (paper sigma_min)
   double reflector_radius = 0.040;  // m, the map's default cylinder radius
   CentreMethod centre_method = CentreMethod::kGaussian;  // measured better: centre_estimator_test.cc
-  int circle_iterations = 5;        // Gauss-Newton steps of the circle fit
+  int circle_iterations = 5;                             // Gauss-Newton steps of the circle fit
 
   // Clustering (eq. 3-4). Adjacent candidates join when their ranges differ by
   // at most max(D_k, reflector_radius) + range_gate_sigmas * range_sigma.
-  double range_sigma = 0.005;       // m, 1-sigma range noise of the scanner
-  double range_gate_sigmas = 4.0;   // dimensionless
+  double range_sigma = 0.005;      // m, 1-sigma range noise of the scanner
+  double range_gate_sigmas = 4.0;  // dimensionless
   // A cluster is cut at an intensity valley lower than this share of the
   // smaller of the two maxima either side of it (two close reflectors).
-  double valley_ratio = 0.6;        // dimensionless, (0, 1]
+  double valley_ratio = 0.6;  // dimensionless, (0, 1]
 
   // Shape checks against a cylinder of reflector_radius, in beams:
   // expected = 2*asin(R/(r+R)) / |angle_increment|.
   // Too wide: more than expected + max_extra_beams (beam footprint, mixed pixels).
-  double max_extra_beams = 2.0;     // beams
+  double max_extra_beams = 2.0;  // beams
   // Too narrow: fewer than min_width_fraction * expected beams (never fewer than 1).
-  double min_width_fraction = 0.35; // dimensionless
+  double min_width_fraction = 0.35;  // dimensionless
   // With at least min_shape_points core points, the known-radius circle fit's
   // RMS residual must not exceed max_fit_rms.
   int min_shape_points = 4;
-  double max_fit_rms = 0.015;       // m (3 * 5 mm noise)
+  double max_fit_rms = 0.015;  // m (3 * 5 mm noise)
   // Core beams lie within reflector_radius + edge_range_margin behind the
   // cluster's front range; farther beams hit the background (edge / mixed
   // pixels) and only their intensity is used.
   double edge_range_margin = 0.02;  // m
   // A piece of at most this many beams directly behind a neighbouring piece
   // is that piece's mixed edge, not a reflector of its own.
-  int max_edge_beams = 2;           // beams
+  int max_edge_beams = 2;  // beams
 
   // Scans with |angle_increment| outside [min_angle_increment, max_angle_increment],
   // or covering more than one revolution, give no detections (absurd input).
@@ -76,24 +76,24 @@ struct ExtractorOptions {
 // Why a scan gave nothing at all, for diagnostics.
 enum class ScanCheck {
   kOk,
-  kEmpty,              // no beams
-  kBadGeometry,        // non-finite or absurd angle_increment / angle_min, or more than 360 deg
-  kSizeMismatch,       // ranges and intensities differ in length
+  kEmpty,         // no beams
+  kBadGeometry,   // non-finite or absurd angle_increment / angle_min, or more than 360 deg
+  kSizeMismatch,  // ranges and intensities differ in length
 };
 
 // Counts of the last Extract() call.
 struct ExtractorStats {
   ScanCheck scan_check = ScanCheck::kOk;
   int beams = 0;
-  int candidates = 0;           // beams passing range and intensity
-  int clusters = 0;             // after range and valley cuts, before shape checks
-  int valley_splits = 0;        // cuts at intensity valleys
-  int edge_pieces = 0;          // short pieces behind a neighbour, treated as mixed pixels
+  int candidates = 0;     // beams passing range and intensity
+  int clusters = 0;       // after range and valley cuts, before shape checks
+  int valley_splits = 0;  // cuts at intensity valleys
+  int edge_pieces = 0;    // short pieces behind a neighbour, treated as mixed pixels
   int rejected_too_wide = 0;
   int rejected_too_narrow = 0;
-  int rejected_shape = 0;       // circle-fit residual too large
-  int rejected_no_centre = 0;   // centre estimate failed
-  int dropped_over_limit = 0;   // beyond max_detections
+  int rejected_shape = 0;      // circle-fit residual too large
+  int rejected_no_centre = 0;  // centre estimate failed
+  int dropped_over_limit = 0;  // beyond max_detections
   int detections = 0;
 };
 
@@ -118,8 +118,8 @@ class ReflectorExtractor {
 
  private:
   struct Piece {
-    int begin = 0;  // index into the unrolled beam order
-    int end = 0;    // one past the last
+    int begin = 0;             // index into the unrolled beam order
+    int end = 0;               // one past the last
     double front_range = 0.0;  // m
     bool edge = false;         // mixed-pixel piece, not a reflector
   };
