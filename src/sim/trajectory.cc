@@ -14,6 +14,7 @@ using Complex = std::complex<double>;
 // For small |omega * tau| the closed form cancels badly, so a power series is
 // used there (truncation error below 1e-17 relative for |omega tau| < 0.05).
 Complex IntegrateConstantOmega(double v0, double a, double omega, double tau) {
+  if (omega == 0.0) return v0 * tau + 0.5 * a * tau * tau;  // straight (most of the time)
   const double wt = omega * tau;
   if (std::abs(wt) < 0.05) {
     Complex sum = 0.0, term = 1.0;  // term = (i omega)^n / n!
