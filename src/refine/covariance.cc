@@ -127,8 +127,11 @@ Marginals ComputeMarginals(BuiltProblem* built, const std::array<bool, 3>& mount
     info = 0.5 * (info + info.transpose());
     const Eigen::MatrixXd cov = c * PseudoInverse(info);
     out.reflectors.resize(built->reflectors.size());
+    out.reflectors_relative.resize(built->reflectors.size());
     for (size_t i = 0; i < built->reflectors.size(); ++i) {
       out.reflectors[i] = cov.block<2, 2>(2 * i, 2 * i);
+      const Eigen::Matrix2d block = info.block<2, 2>(2 * i, 2 * i);
+      out.reflectors_relative[i] = c * PseudoInverse(block);
     }
   }
   out.ok = true;

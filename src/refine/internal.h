@@ -80,7 +80,10 @@ struct Marginals {
   Eigen::Matrix3d mount = Eigen::Matrix3d::Zero();  // x, y, yaw; zero rows for held components
   Eigen::Vector3d mount_eigenvalues = Eigen::Vector3d::Zero();  // of the mount information (whitened)
   Eigen::Matrix3d mount_eigenvectors = Eigen::Matrix3d::Zero();
-  std::vector<Eigen::Matrix2d> reflectors;  // per BuiltProblem::reflectors entry
+  std::vector<Eigen::Matrix2d> reflectors;  // per BuiltProblem::reflectors entry (absolute: includes the gauge)
+  // Per reflector, given the rest of the map: how well the data place it
+  // relative to its neighbours (poses and mount marginalised).
+  std::vector<Eigen::Matrix2d> reflectors_relative;
 };
 
 Marginals ComputeMarginals(BuiltProblem* built, const std::array<bool, 3>& mount_held, State* state);

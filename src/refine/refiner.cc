@@ -73,6 +73,9 @@ Status RefineOptions::Validate() const {
     return Status::InvalidInput("refine options max_rounds, max_iterations, num_threads, min_observations, "
                                 "new_reflector_min_detections must be >= 1");
   }
+  if (!(association_change_tolerance >= 0.0 && association_change_tolerance < 1.0)) {
+    return Status::InvalidInput("refine option association_change_tolerance must be in [0, 1)");
+  }
   if (min_fixed_separation < 0.0 || min_distance_for_yaw < 0.0 || min_turn_for_x < 0.0 ||
       new_reflector_min_distance < 0.0) {
     return Status::InvalidInput("refine options min_fixed_separation, min_distance_for_yaw, min_turn_for_x, "
@@ -356,7 +359,10 @@ StatusOr<RefineResult> Refine(const RefineData& data, const ReflectorMap& nomina
                " associations changed");
     }
     const bool last_scale = round + 1 >= static_cast<int>(options.loss_scales.size());
-    if (last_scale && summary.associations_changed == 0) break;
+    if (last_scale && summary.associations_changed <=
+                          options.association_change_tolerance * static_cast<double>(data.observations.size())) {
+      break;
+    }
   }
 
   // Unmapped reflectors.
@@ -475,6 +481,7 @@ StatusOr<RefineResult> Refine(const RefineData& data, const ReflectorMap& nomina
     if (marginals.ok && cov_index[j] >= 0) {
       e.has_covariance = true;
       e.covariance = marginals.reflectors[cov_index[j]];
+      e.relative_covariance = marginals.reflectors_relative[cov_index[j]];
     }
     if (st.fixed[j]) {
       e.state = ReflectorState::kFixed;
@@ -485,7 +492,7 @@ StatusOr<RefineResult> Refine(const RefineData& data, const ReflectorMap& nomina
       ++unseen;
     } else {
       const double sigma_max =
-          e.has_covariance ? std::sqrt(std::max(Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(e.covariance)
+          e.has_covariance ? std::sqrt(std::max(Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(e.relative_covariance)
                                                     .eigenvalues()
                                                     .maxCoeff(),
                                                 0.0))

@@ -266,21 +266,25 @@ std::string RenderReportHtml(const ReportInputs& in) {
   }
 
   o << "<h2>Reflectors</h2>\n<table><tr><th>id</th><th>nominal x</th><th>nominal y</th><th>refined x</th>"
-       "<th>refined y</th><th>shift (mm)</th><th>sigma major (mm)</th><th>seen</th><th>outliers</th>"
+       "<th>refined y</th><th>shift (mm)</th><th>sigma major, absolute (mm)</th><th>sigma major, relative (mm)</th><th>seen</th><th>outliers</th>"
        "<th>state</th></tr>\n";
   for (const auto& e : r.reflectors) {
-    double sigma = std::numeric_limits<double>::quiet_NaN();
-    if (e.has_covariance) {
-      const double a = e.covariance(0, 0), b = e.covariance(0, 1), d = e.covariance(1, 1);
-      sigma = std::sqrt(std::max(0.0, 0.5 * (a + d) + std::sqrt(0.25 * (a - d) * (a - d) + b * b)));
-    }
+    auto major = [&](const Eigen::Matrix2d& c) {
+      if (!e.has_covariance) return std::numeric_limits<double>::quiet_NaN();
+      const double a = c(0, 0), b = c(0, 1), d = c(1, 1);
+      return std::sqrt(std::max(0.0, 0.5 * (a + d) + std::sqrt(0.25 * (a - d) * (a - d) + b * b)));
+    };
+    const double sigma = major(e.covariance), sigma_rel = major(e.relative_covariance);
     o << "<tr><td>" << e.id << "</td><td>" << Fmt("%.4f", e.nominal.x()) << "</td><td>" << Fmt("%.4f", e.nominal.y())
       << "</td><td>" << Fmt("%.4f", e.refined.x()) << "</td><td>" << Fmt("%.4f", e.refined.y()) << "</td><td>"
       << Fmt("%.1f", 1000.0 * (e.refined - e.nominal).norm()) << "</td><td>"
-      << (std::isfinite(sigma) ? Fmt("%.2f", sigma * 1000.0) : "-") << "</td><td>" << e.observations << "</td><td>"
+      << (std::isfinite(sigma) ? Fmt("%.2f", sigma * 1000.0) : "-") << "</td><td>"
+      << (std::isfinite(sigma_rel) ? Fmt("%.2f", sigma_rel * 1000.0) : "-") << "</td><td>" << e.observations << "</td><td>"
       << e.outliers << "</td><td style='text-align:left'>" << ToString(e.state) << "</td></tr>\n";
   }
-  o << "</table>\n";
+  o << "</table>\n<p>Absolute sigma includes the uncertainty of the map frame itself (the gauge: --fixed "
+       "reflectors, or the installation-tolerance prior); relative sigma is the reflector's own, given the rest "
+       "of the map.</p>\n";
   if (!r.new_reflectors.empty()) {
     o << "<h3>Reflectors seen but not in the map</h3>\n<table><tr><th>id</th><th>x</th><th>y</th>"
          "<th>detections</th><th>spread (mm)</th></tr>\n";

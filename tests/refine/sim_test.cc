@@ -77,8 +77,9 @@ TEST(RefineSimTest, RefinedMapBeatsTheDisplacedMapForTheSvdPose) {
   const RefineData refined = RunFrontEnd(drive, result->map, init_map, result->mount);
   const double before = MeanError(nominal, drive), after = MeanError(refined, drive);
   std::printf("mean SVD pose error: nominal map %.2f mm, refined map %.2f mm\n", before * 1000, after * 1000);
-  // Measured on this drive (seed 3, 800 scans): nominal 9.52 mm, refined
-  // 1.49 mm mean error. Refinement must cut it by at least 5 mm (measured 8.0).
+  // Measured on this drive (seed 3, 800 scans): nominal 8.9-9.5 mm, refined
+  // 1.4-1.5 mm mean error (two localizer revisions). Refinement must cut it by
+  // at least 5 mm (measured 7.5-8.0).
   EXPECT_LT(after, before - 0.005) << "nominal " << before * 1000 << " mm, refined " << after * 1000 << " mm";
   EXPECT_LT(result->rms_after, result->rms_before);
 }

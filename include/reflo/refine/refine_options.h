@@ -52,6 +52,9 @@ struct RefineOptions {
   // the last value is kept for further rounds.
   std::vector<double> loss_scales = {5.0, 2.0, 1.0};
   int max_rounds = 5;                // outer solve / re-associate rounds
+  // Rounds stop (once at the last loss scale) when at most this share of the
+  // observations changed association: flips at the gate's edge are noise.
+  double association_change_tolerance = 0.005;
   double association_chi2 = 9.21;    // gate on the whitened squared norm (chi2, 2 dof, 99 %)
   double outlier_threshold = 4.0;    // whitened norm above which an observation is dropped at the end
   // Excitation pre-check for the mount (refinement-notes.md sections 6-7).
@@ -61,7 +64,8 @@ struct RefineOptions {
   // these is reported unobservable and held at its prior.
   double max_mount_sigma_xy = 0.01;   // m
   double max_mount_sigma_yaw = 0.005; // rad
-  // A reflector seen fewer times, or with sigma above this, keeps its nominal position.
+  // A reflector seen fewer times, or whose sigma relative to the rest of the
+  // map (the gauge excluded) exceeds this, keeps its nominal position.
   int min_observations = 5;
   double max_reflector_sigma = 0.02;  // m
   // Unmapped reflectors: clusters of unassociated detections.

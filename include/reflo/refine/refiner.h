@@ -30,7 +30,10 @@ struct ReflectorEstimate {
   Eigen::Vector2d nominal = Eigen::Vector2d::Zero();  // m, input map
   Eigen::Vector2d refined = Eigen::Vector2d::Zero();  // m, output map
   bool has_covariance = false;
-  Eigen::Matrix2d covariance = Eigen::Matrix2d::Zero();  // m^2
+  Eigen::Matrix2d covariance = Eigen::Matrix2d::Zero();  // m^2, absolute (includes the map-frame gauge)
+  // m^2, relative to the rest of the map (the others held): what decides
+  // whether the data determine this reflector at all.
+  Eigen::Matrix2d relative_covariance = Eigen::Matrix2d::Zero();
   int observations = 0;  // inlier observations in the final solve
   int outliers = 0;      // dropped after the last round
   ReflectorState state = ReflectorState::kNotSeen;
