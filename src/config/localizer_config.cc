@@ -132,6 +132,7 @@ std::vector<Field> Fields(LocalizerOptions* o) {
       D("init", "distinct_translation", &in.distinct_translation),
       D("init", "distinct_rotation", &in.distinct_rotation),
       D("init", "max_pair_distance", &in.max_pair_distance),
+      D("init", "max_tentative_rms", &in.max_tentative_rms),
 
       EnumField<PredictionSource>("motion", "prediction", &mo.prediction,
                                   {{"pose_history", PredictionSource::kPoseHistory},
@@ -161,6 +162,8 @@ std::vector<Field> Fields(LocalizerOptions* o) {
       I("matching", "min_matched", &ma.min_matched),
       I("matching", "iterations", &ma.iterations),
       D("matching", "grid_cell", &ma.grid_cell),
+      D("matching", "outlier_residual", &ma.outlier_residual),
+      I("matching", "max_outliers", &ma.max_outliers),
 
       EnumField<SolveMethod>("solve", "method", &o->solve.method,
                              {{"svd", SolveMethod::kSvd}, {"svd_gauss_newton", SolveMethod::kSvdGaussNewton}}),

@@ -107,6 +107,7 @@ class LocalizerImpl final : public Localizer {
 
   void SetPose(const Pose2& T_map_vehicle, double stamp) override {
     if (!T_map_vehicle.allFinite() || !std::isfinite(stamp)) return;
+    lost_tentative_ = false;
     motion_.Reset();
     motion_.AddPose(stamp, T_map_vehicle);
     state_ = TrackState::kTracking;
@@ -114,6 +115,7 @@ class LocalizerImpl final : public Localizer {
   }
 
   void RequestReinitialization() override {
+    lost_tentative_ = false;
     motion_.Reset();
     state_ = TrackState::kUninitialized;
     failures_ = 0;
@@ -195,6 +197,7 @@ class LocalizerImpl final : public Localizer {
       if (ok) {
         motion_.Reset();
         failures_ = 0;
+        lost_tentative_ = state_ == TrackState::kLost;
         state_ = TrackState::kTracking;
         Accept(stamp, T_map_vehicle);
         return;
@@ -214,6 +217,9 @@ class LocalizerImpl final : public Localizer {
   }
 
   void Accept(double stamp, const Pose2& T_map_vehicle) {
+    const bool tentative = !motion_.HasVelocity(stamp) && result_.rms > options_.init.max_tentative_rms;
+    const NavStatus before = state_ == TrackState::kLost || lost_tentative_ ? NavStatus::kFailure
+                                                                            : NavStatus::kNotLocalized;
     motion_.AddPose(stamp, T_map_vehicle);
     failures_ = 0;
     result_.T_map_vehicle = T_map_vehicle;
@@ -223,7 +229,8 @@ class LocalizerImpl final : public Localizer {
                        : result_.rms <= s.good_rms    ? NavStatus::kGood
                                                       : NavStatus::kNormal;
     if (result_.geometry == Geometry::kCollinear) status = NavStatus::kNormal;
-    result_.status = status;
+    result_.status = tentative ? before : status;
+    lost_tentative_ = tentative && before == NavStatus::kFailure;
   }
 
   // Associates points_ around the LiDAR pose guess, solves, fills the result's
@@ -234,6 +241,27 @@ class LocalizerImpl final : public Localizer {
     for (int it = 0; it < options_.matching.iterations; ++it) {
       matcher_.Associate(points_, T, it == 0 ? inflation : 1.0, &matches_);
       if (static_cast<int>(matches_.size()) < options_.matching.min_matched) return false;
+      pairs_.clear();
+      for (const Match& m : matches_) pairs_.push_back(PointPair{points_[m.detection], nav_index_.point(m.map_index), 1.0});
+      Pose2 T_new = T;
+      if (SolveRigid2D(pairs_.data(), static_cast<int>(pairs_.size()), &T_new, &rms) != SolveStatus::kOk) return false;
+      T = T_new;
+    }
+    // Drop the worst match while its residual is implausible and enough remain.
+    for (int k = 0; k < options_.matching.max_outliers &&
+                    static_cast<int>(matches_.size()) > options_.matching.min_matched;
+         ++k) {
+      int worst = -1;
+      double worst_residual = options_.matching.outlier_residual;
+      for (size_t j = 0; j < matches_.size(); ++j) {
+        const double res = (T * points_[matches_[j].detection] - nav_index_.point(matches_[j].map_index)).norm();
+        if (res > worst_residual) {
+          worst_residual = res;
+          worst = static_cast<int>(j);
+        }
+      }
+      if (worst < 0) break;
+      matches_.erase(matches_.begin() + worst);
       pairs_.clear();
       for (const Match& m : matches_) pairs_.push_back(PointPair{points_[m.detection], nav_index_.point(m.map_index), 1.0});
       Pose2 T_new = T;
@@ -319,6 +347,7 @@ class LocalizerImpl final : public Localizer {
   const bool has_init_map_;
   TrackState state_ = TrackState::kUninitialized;
   int failures_ = 0;
+  bool lost_tentative_ = false;  // tracking again after status 5, but not confirmed yet
   double beam_step_ = 0.0;  // rad, |angle_increment| of the current scan
   const double reflector_radius_ = options_.extraction.reflector_radius;  // m
   Pose2 lost_pose_;

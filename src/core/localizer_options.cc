@@ -34,6 +34,7 @@ Status InitOptions::Validate() const {
   REFLO_REQUIRE(Positive(distinct_translation), "init.distinct_translation", "> 0 m", distinct_translation);
   REFLO_REQUIRE(Positive(distinct_rotation), "init.distinct_rotation", "> 0 rad", distinct_rotation);
   REFLO_REQUIRE(Positive(max_pair_distance), "init.max_pair_distance", "> 0 m", max_pair_distance);
+  REFLO_REQUIRE(Positive(max_tentative_rms), "init.max_tentative_rms", "> 0 m", max_tentative_rms);
   return Status::Ok();
 }
 
@@ -52,6 +53,8 @@ Status MatchOptions::Validate() const {
   REFLO_REQUIRE(min_matched >= 2, "matching.min_matched", ">= 2", min_matched);
   REFLO_REQUIRE(iterations >= 1 && iterations <= 10, "matching.iterations", "in [1, 10]", iterations);
   REFLO_REQUIRE(Positive(grid_cell), "matching.grid_cell", "> 0 m", grid_cell);
+  REFLO_REQUIRE(Positive(outlier_residual), "matching.outlier_residual", "> 0 m", outlier_residual);
+  REFLO_REQUIRE(max_outliers >= 0 && max_outliers <= 10, "matching.max_outliers", "in [0, 10]", max_outliers);
   return Status::Ok();
 }
 

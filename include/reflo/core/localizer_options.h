@@ -42,6 +42,11 @@ struct InitOptions {
   double distinct_rotation = 0.1;
   // Map pairs longer than this are not indexed, m.
   double max_pair_distance = 30.0;
+  // While the velocity is unknown (fewer than two poses, no odometry) a fix
+  // with a larger RMS is tentative: it seeds the track but is reported as not
+  // localized, since a moving vehicle's scan cannot be de-skewed yet (a first
+  // fix at 1.5 m/s was 0.1 m off with rms 33 mm: recovery scenario), m.
+  double max_tentative_rms = 0.02;
 
   Status Validate() const;
 };
@@ -74,6 +79,11 @@ struct MatchOptions {
   int min_matched = 3;
   // Association + solve rounds per scan (the second re-associates at the solved pose).
   int iterations = 2;
+  // After the solve, a match whose residual exceeds this is dropped and the
+  // pose solved again, up to max_outliers times (a partly occluded reflector
+  // at a wall edge gives a centre ~0.1 m off: measured in the recovery scenario), m.
+  double outlier_residual = 0.06;
+  int max_outliers = 2;
   // Grid cell size of the map index, m.
   double grid_cell = 2.0;
 

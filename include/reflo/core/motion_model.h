@@ -30,6 +30,8 @@ class MotionModel {
   void AddOdometry(const OdomSample& sample);
 
   bool has_pose() const { return num_poses_ > 0; }
+  // True when Twist(t) is measured (two poses, or odometry around t), not assumed zero.
+  bool HasVelocity(double t) const { return num_poses_ >= 2 || OdometryCovers(t, t); }
   double last_stamp() const;
   const Pose2& last_pose() const;
 
