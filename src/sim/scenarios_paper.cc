@@ -125,15 +125,17 @@ StatusOr<Scenario> MakeDemo(const ScenarioParams& params) {
   const double displacement = params.displacement.has_value() ? *params.displacement : 0.030;
   auto s = Corridor("demo", params, 1.4, "reflo demo.");
   if (!s.ok()) return s;
+  // The four initialization reflectors (1, 2, 10, 11) are the surveyed ones
+  // and stay where the map says: `reflo demo` holds them with --fixed, as a
+  // site engineer would, so the refined map keeps the surveyed frame.
   Rng rng(StreamSeed(params.seed, 11));
-  std::vector<int> ids;
-  for (const Reflector& r : s->map.reflectors) ids.push_back(r.id);
-  DisplaceWorldReflectors(&*s, ids, displacement, &rng);
+  DisplaceWorldReflectors(&*s, std::vector<int>(std::begin(kCorridorNavIds), std::end(kCorridorNavIds)),
+                          displacement, &rng);
   s->true_mount.T_vehicle_lidar = Pose2(0.45, -0.08, DegToRad(1.5));
   s->nominal_mount.T_vehicle_lidar = Pose2(0.45, -0.08, 0.0);
   SceneBuilder(&*s).Param("displacement_m", displacement);
   const double speed = params.speed > 0.0 ? params.speed : 1.4;
-  s->description = "reflo demo: the corridor at " + FormatNumber(speed) + " m/s with every reflector " +
+  s->description = "reflo demo: the corridor at " + FormatNumber(speed) + " m/s with every navigation reflector " +
                    FormatNumber(displacement * 1000.0) +
                    " mm away from its mapped position (random directions) and the LiDAR truly at "
                    "(0.45 m, -0.08 m, 1.5 deg), nominal (0.45, -0.08, 0).";

@@ -82,7 +82,7 @@ int RunDemo() {
   const std::string seed = "--seed=" + std::to_string(FLAGS_seed);
   Step step;
 
-  std::printf("reflo demo: corridor drive at 1.4 m/s, reflectors displaced 30 mm from the map, LiDAR mounted off-centre\n");
+  std::printf("reflo demo: corridor drive at 1.4 m/s, navigation reflectors displaced 30 mm from the map, LiDAR yaw 1.5 deg off the drawing\n");
   std::printf("working folder: %s\n\n", dir.c_str());
 
   if (!RunStep("simulate the drive (scans, nominal map, odometry, truth)",
@@ -111,7 +111,8 @@ int RunDemo() {
     refined = RunStep("refine map and mount with Ceres (scans + wheel odometry)",
                       {"refine", "--map=" + sim + "/map.yaml", "--scans=" + sim + "/scans.log",
                        "--mount=" + sim + "/mount.yaml", "--odom=" + sim + "/odom.csv",
-                       "--map_out=" + dir + "/refined_map.yaml", "--mount_out=" + dir + "/refined_mount.yaml",
+                       // The demo scenario's surveyed initialization reflectors hold the map frame.
+                       "--fixed=1,2,10,11", "--map_out=" + dir + "/refined_map.yaml", "--mount_out=" + dir + "/refined_mount.yaml",
                        "--report=" + dir + "/refine_report.html"},
                       &step) &&
               RunStep("localize again with the refined map and mount",
