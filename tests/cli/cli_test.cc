@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -71,6 +72,33 @@ TEST(Cli, SubcommandHelpListsItsFlags) {
   const CliRun run = Reflo("demo --help");
   EXPECT_EQ(run.exit_code, 0);
   EXPECT_NE(run.output.find("--out_dir"), std::string::npos) << run.output;
+}
+
+}  // namespace
+
+namespace {
+
+// Mean error (mm) of the demo's table row that starts with `label`.
+double DemoMean(const std::string& output, const std::string& label) {
+  const auto pos = output.find("| " + label);
+  if (pos == std::string::npos) return -1.0;
+  const auto bar = output.find('|', pos + 2);
+  return std::strtod(output.c_str() + bar + 1, nullptr);
+}
+
+TEST(Cli, DemoRunsEndToEndAndRefinementHelps) {
+  char tmpl[] = "/tmp/reflo-cli-demo-XXXXXX";
+  ASSERT_NE(mkdtemp(tmpl), nullptr);
+  const CliRun run = Reflo(std::string("demo --out_dir=") + tmpl + "/out");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const double nominal = DemoMean(run.output, "nominal map and mount");
+  const double refined = DemoMean(run.output, "refined map and mount");
+  ASSERT_GT(nominal, 0.0) << run.output;
+  ASSERT_GT(refined, 0.0) << run.output;
+  // Measured (seed 1): 9.88 mm with the nominal map (30 mm displaced reflectors,
+  // 1.5 deg mount yaw error), 1.94 mm refined. Require at least a 3x gain.
+  EXPECT_LT(refined * 3.0, nominal) << run.output;
+  std::system((std::string("rm -rf ") + tmpl).c_str());
 }
 
 }  // namespace

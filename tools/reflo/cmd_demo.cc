@@ -90,7 +90,7 @@ int RunDemo() {
     return 1;
   }
   if (!RunStep("localize with the nominal map and mount (per-scan SVD pose)",
-               {"localize", "--map=" + sim + "/map.yaml", "--scans=" + sim + "/scans.log",
+               {"localize", "--map=" + sim + "/map.yaml", "--scans=" + sim + "/scans.log", "--init_map=" + sim + "/init_map.yaml",
                 "--mount=" + sim + "/mount.yaml", "--odom=" + sim + "/odom.csv", "--poses_out=" + dir + "/poses_nominal.csv",
                 "--can_log=" + dir + "/can_nominal.log"},
                &step)) {
@@ -109,14 +109,14 @@ int RunDemo() {
   bool refined = false;
   if (HasCommand("refine")) {
     refined = RunStep("refine map and mount with Ceres (scans + wheel odometry)",
-                      {"refine", "--map=" + sim + "/map.yaml", "--scans=" + sim + "/scans.log",
+                      {"refine", "--map=" + sim + "/map.yaml", "--scans=" + sim + "/scans.log", "--init_map=" + sim + "/init_map.yaml",
                        "--mount=" + sim + "/mount.yaml", "--odom=" + sim + "/odom.csv",
                        // The demo scenario's surveyed initialization reflectors hold the map frame.
                        "--fixed=1,2,10,11", "--map_out=" + dir + "/refined_map.yaml", "--mount_out=" + dir + "/refined_mount.yaml",
                        "--report=" + dir + "/refine_report.html"},
                       &step) &&
               RunStep("localize again with the refined map and mount",
-                      {"localize", "--map=" + dir + "/refined_map.yaml", "--scans=" + sim + "/scans.log",
+                      {"localize", "--map=" + dir + "/refined_map.yaml", "--scans=" + sim + "/scans.log", "--init_map=" + sim + "/init_map.yaml",
                        "--mount=" + dir + "/refined_mount.yaml", "--odom=" + sim + "/odom.csv",
                        "--poses_out=" + dir + "/poses_refined.csv"},
                       &step) &&
@@ -148,6 +148,17 @@ int RunDemo() {
       JsonNumber(eval_refined.result.out, "mount_y_error_mm", &my) &&
       JsonNumber(eval_refined.result.out, "mount_yaw_error_deg", &myaw)) {
     std::printf("refined mount error: x %.2f mm, y %.2f mm, yaw %.3f deg\n", mx, my, myaw);
+    // refine writes why a component stayed at the drawing as a comment in the mount file.
+    if (FILE* f = std::fopen((dir + "/refined_mount.yaml").c_str(), "r")) {
+      char line[512];
+      while (std::fgets(line, sizeof(line), f) != nullptr) {
+        const std::string text = line;
+        if (text.rfind("# ", 0) == 0 && text.find("held at its prior") != std::string::npos) {
+          std::printf("  %s", text.c_str() + 2);
+        }
+      }
+      std::fclose(f);
+    }
   }
   std::printf("\nfiles: %s (poses_*.csv, can_nominal.log, refined_map.yaml, refined_mount.yaml, refine_report.html)\n",
               dir.c_str());
