@@ -4,7 +4,7 @@
 find_package(gflags REQUIRED)
 find_package(glog REQUIRED)
 file(GLOB REFLO_CMD_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cc)
-add_executable(reflo main.cc command.cc common_flags.cc subprocess.cc ${REFLO_CMD_SRCS})
+add_executable(reflo main.cc command.cc common_flags.cc subprocess.cc localization_inputs.cc ${REFLO_CMD_SRCS})
 target_include_directories(reflo PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(reflo PRIVATE gflags glog::glog Threads::Threads)
 foreach(m ${REFLO_MODULES})

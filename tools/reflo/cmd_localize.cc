@@ -18,6 +18,7 @@
 #include <gflags/gflags.h>
 
 #include "command.h"
+#include "localization_inputs.h"
 #include "reflo/can/can_output.h"
 #include "reflo/config/localizer_config.h"
 #include "reflo/core/localizer.h"
@@ -68,14 +69,10 @@ bool ParsePose(const std::string& text, Pose2* pose) {
 }
 
 int RunLocalize() {
-  LocalizerOptions options;
-  if (!FLAGS_config.empty()) {
-    StatusOr<LocalizerOptions> loaded = LoadLocalizerConfig(FLAGS_config, options);
-    if (!loaded.ok()) return Fail(kName, loaded.status());
-    options = *loaded;
-  }
+  LocalizationInputs inputs;
+  if (Status s = LoadLocalizerOptions(&inputs.options); !s.ok()) return Fail(kName, s);
   if (FLAGS_print_config) {
-    std::fputs(DumpLocalizerConfig(options).c_str(), stdout);
+    std::fputs(DumpLocalizerConfig(inputs.options).c_str(), stdout);
     return 0;
   }
   if (FLAGS_map.empty()) return UsageError(kName, "--map=FILE is required");
@@ -93,20 +90,7 @@ int RunLocalize() {
                                  FLAGS_initial_pose + "'");
   }
 
-  StatusOr<ReflectorMap> map = ReadMap(FLAGS_map);
-  if (!map.ok()) return Fail(kName, map.status());
-  std::unique_ptr<ReflectorMap> init_map;
-  if (!FLAGS_init_map.empty()) {
-    StatusOr<ReflectorMap> m = ReadMap(FLAGS_init_map);
-    if (!m.ok()) return Fail(kName, m.status());
-    init_map = std::make_unique<ReflectorMap>(std::move(*m));
-  }
-  Mount mount;
-  if (!FLAGS_mount.empty()) {
-    StatusOr<Mount> m = ReadMount(FLAGS_mount);
-    if (!m.ok()) return Fail(kName, m.status());
-    mount = *m;
-  }
+  if (Status s = LoadMapsAndMount(&inputs); !s.ok()) return Fail(kName, s);
   std::vector<OdomSample> odometry;
   if (!FLAGS_odom.empty()) {
     StatusOr<std::vector<OdomSample>> o = ReadOdometry(FLAGS_odom);
@@ -120,7 +104,7 @@ int RunLocalize() {
   if (!reader.ok()) return Fail(kName, reader.status());
 
   StatusOr<std::unique_ptr<Localizer>> localizer =
-      Localizer::Create(options, *map, init_map.get(), mount.T_vehicle_lidar);
+      Localizer::Create(inputs.options, inputs.map, inputs.init_map.get(), inputs.mount.T_vehicle_lidar);
   if (!localizer.ok()) return Fail(kName, localizer.status());
 
   const std::vector<std::string> extra = {"detected", "vx", "vy", "omega", "cov_xx", "cov_yy", "cov_tt"};

@@ -26,6 +26,7 @@
 #include <glog/logging.h>
 
 #include "command.h"
+#include "localization_inputs.h"
 #include "reflo/can/can_output.h"
 #include "reflo/config/localizer_config.h"
 #include "reflo/core/localizer.h"
@@ -177,28 +178,11 @@ int RunRun() {
   if (state_path == "none") state_path.clear();
 
   // --- inputs -----------------------------------------------------------
-  LocalizerOptions options;
-  if (!FLAGS_config.empty()) {
-    StatusOr<LocalizerOptions> loaded = LoadLocalizerConfig(FLAGS_config, options);
-    if (!loaded.ok()) return Fail(kName, loaded.status());
-    options = *loaded;
-  }
-  StatusOr<ReflectorMap> map = ReadMap(FLAGS_map);
-  if (!map.ok()) return Fail(kName, map.status());
-  std::unique_ptr<ReflectorMap> init_map;
-  if (!FLAGS_init_map.empty()) {
-    StatusOr<ReflectorMap> m = ReadMap(FLAGS_init_map);
-    if (!m.ok()) return Fail(kName, m.status());
-    init_map = std::make_unique<ReflectorMap>(std::move(*m));
-  }
-  Mount mount;
-  if (!FLAGS_mount.empty()) {
-    StatusOr<Mount> m = ReadMount(FLAGS_mount);
-    if (!m.ok()) return Fail(kName, m.status());
-    mount = *m;
-  }
+  LocalizationInputs inputs;
+  if (Status s = LoadLocalizerOptions(&inputs.options); !s.ok()) return Fail(kName, s);
+  if (Status s = LoadMapsAndMount(&inputs); !s.ok()) return Fail(kName, s);
   StatusOr<std::unique_ptr<Localizer>> localizer =
-      Localizer::Create(options, *map, init_map.get(), mount.T_vehicle_lidar);
+      Localizer::Create(inputs.options, inputs.map, inputs.init_map.get(), inputs.mount.T_vehicle_lidar);
   if (!localizer.ok()) return Fail(kName, localizer.status());
   std::optional<Pose2> warm_start;
   if (!state_path.empty()) {

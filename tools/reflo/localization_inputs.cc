@@ -1,0 +1,41 @@
+#include "localization_inputs.h"
+
+#include <gflags/gflags.h>
+
+#include "reflo/config/localizer_config.h"
+#include "reflo/io/map_io.h"
+#include "reflo/io/mount_io.h"
+
+DECLARE_string(config);
+DECLARE_string(map);
+DECLARE_string(init_map);
+DECLARE_string(mount);
+
+namespace reflo::cli {
+
+Status LoadLocalizerOptions(LocalizerOptions* options) {
+  if (FLAGS_config.empty()) return Status::Ok();
+  StatusOr<LocalizerOptions> loaded = LoadLocalizerConfig(FLAGS_config, *options);
+  if (!loaded.ok()) return loaded.status();
+  *options = *loaded;
+  return Status::Ok();
+}
+
+Status LoadMapsAndMount(LocalizationInputs* inputs) {
+  StatusOr<ReflectorMap> map = ReadMap(FLAGS_map);
+  if (!map.ok()) return map.status();
+  inputs->map = std::move(*map);
+  if (!FLAGS_init_map.empty()) {
+    StatusOr<ReflectorMap> m = ReadMap(FLAGS_init_map);
+    if (!m.ok()) return m.status();
+    inputs->init_map = std::make_unique<ReflectorMap>(std::move(*m));
+  }
+  if (!FLAGS_mount.empty()) {
+    StatusOr<Mount> m = ReadMount(FLAGS_mount);
+    if (!m.ok()) return m.status();
+    inputs->mount = *m;
+  }
+  return Status::Ok();
+}
+
+}  // namespace reflo::cli
