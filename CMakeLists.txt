@@ -24,6 +24,11 @@ if(REFLO_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
   # Lets tests that measure resident memory skip under ASan, whose quarantine grows it by design.
   add_compile_definitions(REFLO_SANITIZE_BUILD=1)
+  # Under ASan Eigen switches to its hand-made aligned malloc, while Debian's
+  # Ceres (built without ASan) frees the same Eigen buffers with plain free():
+  # a bad-free in Ceres' sparse Cholesky. glibc's malloc is 16-byte aligned on
+  # x86_64, which is what Ceres' build assumes, so keep our TUs the same.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

@@ -30,6 +30,12 @@ struct Received {
 
 class DriverFakeTest : public ::testing::Test {
  protected:
+  // The driver may still hand a last scan to its sink while it shuts down:
+  // stop it while rx_ and the log it writes into are alive.
+  void TearDown() override {
+    driver_.reset();
+    fake_.reset();
+  }
   void StartFake(FakeR2000Options o, int scans) {
     fake_ = std::make_unique<FakeR2000>(o, SyntheticSource(scans));
     ASSERT_TRUE(fake_->Start().ok());
