@@ -1,5 +1,6 @@
 // Re-association with the current estimate (refinement-notes.md section 5):
 // the optimizer never chooses associations; this step does, between solves.
+#include <cstdint>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -34,7 +35,11 @@ class ReflectorGrid {
   }
 
  private:
-  static long long Pack(long x, long y) { return (static_cast<long long>(x) << 32) ^ (y & 0xffffffffLL); }
+  // Shifts as unsigned: a left shift of a negative cell index is undefined behaviour.
+  static long long Pack(long x, long y) {
+    const unsigned long long hi = static_cast<uint32_t>(x), lo = static_cast<uint32_t>(y);
+    return static_cast<long long>((hi << 32) | lo);
+  }
   long long Key(double x, double y) const {
     return Pack(static_cast<long>(std::floor(x / cell_)), static_cast<long>(std::floor(y / cell_)));
   }
