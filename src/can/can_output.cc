@@ -107,9 +107,7 @@ void CanOutput::Publish(const LocalizationResult& result) {
 int CanOutput::PollInput(double stamp, std::vector<InputCommand>* out) {
   out->clear();
   if (!options_.input.enabled || socketcan_ == nullptr || closed_) return 0;
-  // Bounded so that a flooded bus cannot stall the scan loop.
-  constexpr int kMaxFramesPerPoll = 64;
-  for (int i = 0; i < kMaxFramesPerPoll; ++i) {
+  for (int i = 0; i < kMaxInputFramesPerPoll; ++i) {
     CanFrame frame;
     const ReceiveResult r = socketcan_->Receive(&frame);
     if (r == ReceiveResult::kNone || r == ReceiveResult::kError) break;

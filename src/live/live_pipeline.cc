@@ -1,5 +1,6 @@
 #include "reflo/live/live_pipeline.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <vector>
@@ -75,6 +76,22 @@ void LivePipeline::Submit(AssembledScan&& scan) {
   slot_cv_.notify_one();
 }
 
+double LivePipeline::InputStamp(double scan_end) {
+  const double now = WallNow() - host_minus_scanner_;  // NaN before the first scan
+  double stamp = now;
+  if (std::isfinite(scan_end)) {
+    // The scanner restarted its clock: the old stamps say nothing any more.
+    if (scan_end < last_scan_end_) last_input_stamp_ = std::nan("");
+    last_scan_end_ = scan_end;
+    stamp = std::isfinite(now) ? std::min(now, scan_end) : scan_end;
+  }
+  // An idle wake-up can stamp later than the end of a scan still in flight;
+  // odometry must stay in time order (the motion model drops older samples).
+  if (stamp < last_input_stamp_) stamp = last_input_stamp_;
+  if (std::isfinite(stamp)) last_input_stamp_ = stamp;
+  return stamp;
+}
+
 LocalizationResult LivePipeline::Stale(NavStatus status, double stamp) const {
   LocalizationResult r;
   if (have_last_) {
@@ -133,6 +150,8 @@ void LivePipeline::LocalizeLoop() {
       }
     }
     if (!scan) {
+      // Idle: a command from the bus must not wait for the next scan.
+      sinks_->ApplyInput(localizer_, InputStamp(std::nan("")));
       // Silence: keep the bus informed with the prediction, status 4, then 5.
       if (!have_last_) continue;
       const double silent = MonoNow() - last_scan_mono_;
@@ -164,7 +183,15 @@ void LivePipeline::LocalizeLoop() {
     dropped.clear();
     AssembledScan& s = *scan;
     if (s.scan_frequency_hz > 0) scan_hz_ = s.scan_frequency_hz;
+    if (std::isfinite(s.host_minus_scanner)) host_minus_scanner_ = s.host_minus_scanner;
     last_scan_mono_ = MonoNow();
+    // Whatever this scan's fate: the saved state first, then the bus's
+    // commands (newer than the state file), then Process.
+    if (warm_start_) {
+      localizer_->SetPose(*warm_start_, s.scan.stamp);
+      warm_start_.reset();
+    }
+    sinks_->ApplyInput(localizer_, InputStamp(s.scan.EndTime()));
     ScanOutcome o;
     o.end_stamp = s.scan.EndTime();
     o.host_stamp = o.end_stamp + s.host_minus_scanner;
@@ -180,10 +207,6 @@ void LivePipeline::LocalizeLoop() {
       o.result = Stale(NavStatus::kMismatch, o.end_stamp);
       flags = 1;
     } else {
-      if (warm_start_) {
-        localizer_->SetPose(*warm_start_, s.scan.stamp);
-        warm_start_.reset();
-      }
       const double t_begin = MonoNow();
       o.result = localizer_->Process(s.scan);
       const double t_process = MonoNow() - t_begin;

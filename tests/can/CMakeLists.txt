@@ -6,6 +6,9 @@ reflo_add_test(can_test
   LIBS reflo_can)
 # Its own executable: it replaces the global operator new to count allocations.
 reflo_add_test(can_publish_alloc_test SOURCES publish_alloc_test.cc LIBS reflo_can)
+# Applying the input frames in the live program (run's localize thread), and its allocation check.
+reflo_add_test(can_input_applier_test SOURCES input_applier_test.cc LIBS reflo_can)
+reflo_add_test(can_input_alloc_test SOURCES input_alloc_test.cc LIBS reflo_can)
 reflo_add_test(can_cli_test SOURCES can_cli_test.cc LIBS)
 add_dependencies(can_cli_test reflo)
 

@@ -19,6 +19,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 
@@ -28,6 +29,7 @@
 #include "command.h"
 #include "localization_inputs.h"
 #include "reflo/can/can_output.h"
+#include "reflo/can/input_applier.h"
 #include "reflo/config/localizer_config.h"
 #include "reflo/core/localizer.h"
 #include "reflo/io/map_io.h"
@@ -76,6 +78,13 @@ bool ParseScanner(const std::string& text, std::string* host, int* port) {
   return !host->empty() && host->find_first_of(" /") == std::string::npos;
 }
 
+// The CAN input counters, copied under the CAN lock for the stats lines.
+struct CanInputStats {
+  bool enabled = false;
+  can::InputCounters frames;   // decoded: accepted / ignored (unknown ID, wrong DLC, out of range)
+  can::InputApplyCounts applied;
+};
+
 class RunSinks : public live::PipelineSinks {
  public:
   can::CanOutput* can = nullptr;
@@ -84,8 +93,44 @@ class RunSinks : public live::PipelineSinks {
   std::string state_path;
   uint64_t log_errors = 0, record_skipped = 0;
 
+  // Localize thread. The socket is shared with PublishCan (send thread), which
+  // may close and re-open it: one lock around both; Publish never blocks, so
+  // the wait is at most one publish.
+  void ApplyInput(Localizer* localizer, double stamp) override {
+    if (can == nullptr || !can->input_enabled()) return;
+    can::InputApplyCounts n;
+    {
+      std::lock_guard<std::mutex> l(can_mu_);
+      n = input_.PollAndApply(can, stamp, localizer);
+    }
+    // Logged outside the lock; only the first of each, a controller may send them often.
+    if (n.set_pose > 0 && !logged_set_pose_) {
+      logged_set_pose_ = true;
+      LOG(INFO) << "run: CAN set-pose applied (scanner time " << stamp << " s); later ones are counted";
+    }
+    if (n.reinitialize > 0 && !logged_reinit_) {
+      logged_reinit_ = true;
+      LOG(INFO) << "run: CAN re-initialization request applied (scanner time " << stamp
+                << " s); later ones are counted";
+    }
+    if (n.held > 0 && !logged_held_) {
+      logged_held_ = true;
+      LOG(INFO) << "run: CAN set-pose / re-initialization before the first scan: applied at the first scan";
+    }
+  }
   void PublishCan(const LocalizationResult& r) override {
-    if (can != nullptr) can->Publish(r);
+    if (can == nullptr) return;
+    std::lock_guard<std::mutex> l(can_mu_);
+    can->Publish(r);
+  }
+  CanInputStats InputStats() {
+    CanInputStats st;
+    if (can == nullptr || !can->input_enabled()) return st;
+    std::lock_guard<std::mutex> l(can_mu_);
+    st.enabled = true;
+    st.frames = can->input_counters();
+    st.applied = input_.totals();
+    return st;
   }
   void Log(const live::ScanOutcome& o) override {
     if (poses != nullptr) {
@@ -123,12 +168,36 @@ class RunSinks : public live::PipelineSinks {
   }
 
  private:
+  std::mutex can_mu_;  // CanOutput's socket: Publish (send thread) vs input reads (localize thread)
+  can::InputApplier input_;
+  bool logged_set_pose_ = false, logged_reinit_ = false, logged_held_ = false;  // localize thread only
   PoseRecord row_;
   double last_record_stamp_ = -1e300;
   LocalizationResult last_good_;
   bool have_good_ = false;
   uint64_t state_errors_ = 0;
 };
+
+// "" when input frames are off, else "; can input: accepted ... ignored ...".
+std::string InputStatsText(const CanInputStats& st) {
+  if (!st.enabled) return "";
+  char buf[384];
+  std::snprintf(buf, sizeof(buf),
+                "; can input: accepted %llu (applied set-pose %llu, re-init %llu, odometry %llu; "
+                "odometry dropped before the first scan %llu, held for the first scan %llu) ignored %llu "
+                "(unknown ID %llu, wrong DLC %llu, out of range %llu)",
+                static_cast<unsigned long long>(st.frames.accepted),
+                static_cast<unsigned long long>(st.applied.set_pose),
+                static_cast<unsigned long long>(st.applied.reinitialize),
+                static_cast<unsigned long long>(st.applied.odometry),
+                static_cast<unsigned long long>(st.applied.odometry_no_clock),
+                static_cast<unsigned long long>(st.applied.held),
+                static_cast<unsigned long long>(st.frames.ignored()),
+                static_cast<unsigned long long>(st.frames.unknown_id),
+                static_cast<unsigned long long>(st.frames.wrong_dlc),
+                static_cast<unsigned long long>(st.frames.out_of_range));
+  return buf;
+}
 
 std::string StatsLine(const live::PipelineCounters& p, const live::LatencySummary& l,
                       const live::DriverCounters& d, live::LinkState link) {
@@ -276,7 +345,7 @@ int RunRun() {
                     process.median_s * 1e3, process.max_s * 1e3);
       LOG(INFO) << "run: "
                 << StatsLine(pipeline.counters(), pipeline.TakeLatency(), (*driver)->counters(), (*driver)->state())
-                << localize;
+                << localize << InputStatsText(sinks.InputStats());
       if (poses) poses->Flush();
     }
   }
@@ -299,9 +368,9 @@ int RunRun() {
     if (Status s = poses->Close(); !s.ok()) exit_code = Fail(kName, s);
   }
   const live::PipelineCounters c = pipeline.counters();
-  std::fprintf(stderr, "reflo run: %s%s; %s\n", g_stop ? "stopped by signal, " : "",
+  std::fprintf(stderr, "reflo run: %s%s%s; %s\n", g_stop ? "stopped by signal, " : "",
                StatsLine(c, pipeline.PeekLatency(), (*driver)->counters(), (*driver)->state()).c_str(),
-               "handle released");
+               InputStatsText(sinks.InputStats()).c_str(), "handle released");
   if (sinks.log_errors > 0) std::fprintf(stderr, "reflo run: %llu log write errors\n",
                                          static_cast<unsigned long long>(sinks.log_errors));
   return exit_code;

@@ -58,10 +58,14 @@ class CanOutput {
   // Sends one scan's frames, stamped with result.stamp, to every sink.
   void Publish(const LocalizationResult& result);
 
+  // Frames read per PollInput call at most, so that a flooded bus cannot stall the scan loop.
+  static constexpr int kMaxInputFramesPerPoll = 64;
+
   // Non-blocking: decodes every input frame waiting on the SocketCAN sink
   // (when input frames are enabled) into out (cleared first; reserve it to
   // stay allocation-free). Returns the number of commands.
   int PollInput(double stamp, std::vector<InputCommand>* out);
+  bool input_enabled() const { return options_.input.enabled; }
   const InputCounters& input_counters() const { return input_.counters(); }
 
   // Closes every sink (the candump log appears now); the first error is returned.

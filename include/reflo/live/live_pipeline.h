@@ -8,6 +8,7 @@
 #define REFLO_LIVE_LIVE_PIPELINE_H_
 
 #include <atomic>
+#include <cmath>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
@@ -42,10 +43,26 @@ struct ScanOutcome {
   LocalizationResult result;      // detections/associations pointers cleared
 };
 
-// Where the send thread puts things. Called on the send thread only.
+// Where the send thread puts things. Called on the send thread only, except
+// ApplyInput (the localize thread).
 class PipelineSinks {
  public:
   virtual ~PipelineSinks() = default;
+  // Input for the localizer (the CAN set-pose / re-initialize / odometry
+  // frames of `reflo run`). Called on the localize thread only, the one
+  // thread that uses the Localizer: before each delivered scan is handled
+  // (after the warm start, before Process) and at every idle wake-up (no
+  // scan for silence_scans scan periods, also before the first scan), so that
+  // a command is not lost while no scans come. Must not block. The default
+  // does nothing.
+  // stamp: s, scanner clock (the localizer's time base), for what arrived
+  // since the previous call: before a scan, its end time (what arrived while
+  // it was measured belongs to it; the few ms of delivery after its end are
+  // rounded down), at an idle wake-up the clock now (host wall clock minus the
+  // newest scan's host_minus_scanner). Never decreasing unless the scanner's
+  // clock went back. NaN before the first scan (no clock offset known yet).
+  // Resolution: one scan period while scans come, the idle period otherwise.
+  virtual void ApplyInput(Localizer* /*localizer*/, double /*stamp*/) {}
   virtual void PublishCan(const LocalizationResult& result) = 0;
   // Every delivered scan, in order.
   virtual void Log(const ScanOutcome& outcome) = 0;
@@ -79,7 +96,8 @@ struct PipelineCounters {
 class LivePipeline {
  public:
   // `localizer` and `sinks` must outlive the pipeline. warm_start: the pose to
-  // SetPose() on the first processed scan.
+  // SetPose() on the first delivered scan (before ApplyInput, so that a
+  // command from the bus wins over the saved state).
   LivePipeline(const PipelineOptions& options, Localizer* localizer, PipelineSinks* sinks,
                std::optional<Pose2> warm_start = std::nullopt);
   ~LivePipeline();
@@ -105,6 +123,8 @@ class LivePipeline {
   void SendLoop();
   void PushOutcome(ScanOutcome&& outcome, bool can);
   LocalizationResult Stale(NavStatus status, double stamp) const;
+  // The stamp for ApplyInput (see there); scan_end NaN at idle wake-ups.
+  double InputStamp(double scan_end);
 
   const PipelineOptions options_;
   Localizer* localizer_;
@@ -135,6 +155,9 @@ class LivePipeline {
   bool have_last_ = false;
   double last_scan_mono_ = 0;
   double scan_hz_ = 20.0;
+  double host_minus_scanner_ = std::nan("");  // s, of the newest delivered scan; NaN before one
+  double last_scan_end_ = std::nan("");       // s, scanner clock, of the newest delivered scan
+  double last_input_stamp_ = std::nan("");    // s, the last stamp given to ApplyInput
 
   mutable std::mutex stats_mu_;
   PipelineCounters counters_;

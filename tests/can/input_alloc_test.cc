@@ -1,0 +1,104 @@
+// InputApplier::PollAndApply runs before every scan in `reflo run`: with
+// frames waiting it must not allocate. Counts global operator new calls.
+#include <linux/can.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <new>
+
+#include <gtest/gtest.h>
+
+#include "reflo/can/can_output.h"
+#include "reflo/can/input_applier.h"
+#include "reflo/can/socketcan_sink.h"
+#include "reflo/core/localizer.h"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}
+
+void* operator new(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size ? size : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace reflo::can {
+namespace {
+
+class CountingLocalizer : public Localizer {
+ public:
+  const LocalizationResult& Process(const Scan&) override { return result_; }
+  void AddOdometry(const OdomSample&) override { ++odometry; }
+  void SetPose(const Pose2&, double) override { ++set_pose; }
+  void RequestReinitialization() override { ++reinit; }
+  int odometry = 0, set_pose = 0, reinit = 0;
+
+ private:
+  LocalizationResult result_;
+};
+
+TEST(InputAllocationTest, CounterSeesAllocations) {
+  const long before = g_allocations.load();
+  auto p = std::make_unique<std::vector<int>>(100);
+  EXPECT_GE(g_allocations.load() - before, 2);  // the vector object and its buffer
+}
+
+TEST(InputAllocationTest, PollAndApplyIsAllocationFree) {
+  int fds[2];
+  ASSERT_EQ(socketpair(AF_UNIX, SOCK_SEQPACKET, 0, fds), 0);
+  SocketCanOptions so;
+  so.iface = "test0";
+  std::vector<std::unique_ptr<CanSink>> sinks;
+  sinks.push_back(SocketCanSink::FromDescriptor(fds[0], so, nullptr, nullptr));
+  CanOutputOptions o;
+  o.input.enabled = true;
+  o.socketcan_iface = "test0";
+  auto out = CanOutput::CreateWithSinks(o, std::move(sinks));
+  ASSERT_TRUE(out.ok()) << out.status().message();
+  InputApplier applier;
+  CountingLocalizer localizer;
+  auto write = [&](const CanFrame& f) {
+    struct can_frame cf;
+    std::memset(&cf, 0, sizeof(cf));
+    cf.can_id = f.id;
+    cf.can_dlc = f.dlc;
+    std::memcpy(cf.data, f.data.data(), f.dlc);
+    return send(fds[1], &cf, sizeof(cf), MSG_DONTWAIT) == static_cast<ssize_t>(sizeof(cf));
+  };
+  bool clamped = false;
+  long allocations = 0;
+  for (int scan = 0; scan < 200; ++scan) {
+    // Per scan: a few odometry samples, now and then a set pose / re-init / a bad frame.
+    for (int k = 0; k < 3; ++k) ASSERT_TRUE(write(EncodeOdometryFrame(0x25A, 0.01 * k, 0.0, &clamped)));
+    if (scan % 50 == 7) {
+      ASSERT_TRUE(write(EncodeSetPoseFrame(0x258, Pose2(1.0, 2.0, 0.3), &clamped)));
+    }
+    if (scan % 50 == 9) {
+      ASSERT_TRUE(write(EncodeCommandFrame(0x259, kCommandReinitialize)));
+    }
+    if (scan % 10 == 3) {
+      ASSERT_TRUE(write(EncodeCommandFrame(0x300, 1)));
+    }
+    // Before the first "scan" the clock is unknown: the held path too.
+    const double stamp = scan < 10 ? std::nan("") : 100.0 + 0.05 * scan;
+    const long before = g_allocations.load();
+    applier.PollAndApply(out->get(), stamp, &localizer);
+    allocations += g_allocations.load() - before;
+  }
+  EXPECT_EQ(allocations, 0);
+  EXPECT_EQ(localizer.odometry, 3 * 190);  // the first 10 polls had no clock
+  // Scan 7's set pose was held and superseded by scan 9's re-init (applied at scan 10).
+  EXPECT_EQ(localizer.set_pose, 3);
+  EXPECT_EQ(localizer.reinit, 4);
+  close(fds[1]);
+}
+
+}  // namespace
+}  // namespace reflo::can
