@@ -13,5 +13,8 @@ foreach(src ${REFLO_LIVE_TESTS})
       endif()
     endforeach()
   endif()
+  if(name STREQUAL "pipeline_can_input_test")
+    list(APPEND libs reflo_can)  # CAN input frames through the pipeline
+  endif()
   reflo_add_test(live_${name} SOURCES ${src} LIBS ${libs})
 endforeach()

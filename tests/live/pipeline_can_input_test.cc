@@ -1,0 +1,198 @@
+// CAN input through the live pipeline, end to end but for the localizer: a
+// controller writes set-pose / re-init / odometry frames (struct can_frame
+// bytes) into the peer of a socketpair standing in for the CAN socket; the
+// pipeline applies them on its localize thread; the SORLA frames reflo
+// publishes on the same socket are read back and decoded.
+#include <linux/can.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstring>
+#include <memory>
+#include <mutex>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "live_test_util.h"
+#include "reflo/can/can_output.h"
+#include "reflo/can/cycle_decoder.h"
+#include "reflo/can/input_applier.h"
+#include "reflo/can/socketcan_sink.h"
+#include "reflo/core/localizer.h"
+#include "reflo/live/live_pipeline.h"
+#include "reflo/live/net.h"
+
+namespace reflo::live {
+namespace {
+
+using testing::SyntheticScan;
+using testing::WaitFor;
+
+// Reports the pose it was set to; not localized before a SetPose and after a re-init.
+class SetPoseLocalizer : public Localizer {
+ public:
+  const LocalizationResult& Process(const Scan& scan) override {
+    result_.stamp = scan.EndTime();
+    result_.T_map_vehicle = pose_;
+    result_.status = have_pose_ ? NavStatus::kExcellent : NavStatus::kNotLocalized;
+    return result_;
+  }
+  void AddOdometry(const OdomSample& s) override { odometry.push_back(s); }
+  void SetPose(const Pose2& pose, double stamp) override {
+    pose_ = pose;
+    set_pose_stamp = stamp;
+    have_pose_ = true;
+  }
+  void RequestReinitialization() override { have_pose_ = false; }
+  // Localize thread only while the pipeline runs.
+  std::vector<OdomSample> odometry;
+  double set_pose_stamp = std::nan("");
+
+ private:
+  LocalizationResult result_;
+  Pose2 pose_;
+  bool have_pose_ = false;
+};
+
+// What `reflo run` does (RunSinks): one lock around the publish and the input poll.
+class CanSinks : public PipelineSinks {
+ public:
+  explicit CanSinks(can::CanOutput* can) : can_(can) {}
+  void ApplyInput(Localizer* localizer, double stamp) override {
+    std::lock_guard<std::mutex> l(mu_);
+    input_.PollAndApply(can_, stamp, localizer);
+  }
+  void PublishCan(const LocalizationResult& r) override {
+    std::lock_guard<std::mutex> l(mu_);
+    can_->Publish(r);
+  }
+  void Log(const ScanOutcome&) override {}
+  void SaveState(const LocalizationResult&) override {}
+  can::InputApplyCounts totals() {
+    std::lock_guard<std::mutex> l(mu_);
+    return input_.totals();
+  }
+  bool has_held() {
+    std::lock_guard<std::mutex> l(mu_);
+    return input_.has_held();
+  }
+
+ private:
+  std::mutex mu_;
+  can::CanOutput* can_;
+  can::InputApplier input_;
+};
+
+AssembledScan DeliveredNow(int j) {
+  AssembledScan a;
+  a.scan = SyntheticScan(j);
+  a.num_points_scan = a.points_received = a.scan.size();
+  a.scan_frequency_hz = 20.0;
+  a.host_rx_mono = MonoNow();
+  a.host_minus_scanner = WallNow() - a.scan.EndTime();
+  return a;
+}
+
+class PipelineCanInputTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_EQ(socketpair(AF_UNIX, SOCK_SEQPACKET, 0, fds_), 0);
+    can::SocketCanOptions so;
+    so.iface = "test0";
+    std::vector<std::unique_ptr<can::CanSink>> sinks;
+    sinks.push_back(can::SocketCanSink::FromDescriptor(fds_[0], so, nullptr, nullptr));
+    can::CanOutputOptions o;
+    o.input.enabled = true;
+    o.socketcan_iface = "test0";
+    auto out = can::CanOutput::CreateWithSinks(o, std::move(sinks));
+    ASSERT_TRUE(out.ok()) << out.status().message();
+    out_ = std::move(out).value();
+  }
+  void TearDown() override {
+    out_.reset();
+    close(fds_[1]);
+  }
+  void Write(const can::CanFrame& f) {
+    struct can_frame cf;
+    std::memset(&cf, 0, sizeof(cf));
+    cf.can_id = f.id;
+    cf.can_dlc = f.dlc;
+    std::memcpy(cf.data, f.data.data(), f.dlc);
+    ASSERT_EQ(send(fds_[1], &cf, sizeof(cf), MSG_DONTWAIT), static_cast<ssize_t>(sizeof(cf)));
+  }
+  // Every SORLA cycle reflo has sent since the last call.
+  std::vector<PoseRecord> ReadCycles() {
+    std::vector<PoseRecord> out;
+    struct can_frame cf;
+    can::DecodedCycle cycle;
+    while (recv(fds_[1], &cf, sizeof(cf), MSG_DONTWAIT) == static_cast<ssize_t>(sizeof(cf))) {
+      can::CanFrame f;
+      f.id = cf.can_id & CAN_SFF_MASK;
+      f.dlc = cf.can_dlc;
+      std::memcpy(f.data.data(), cf.data, f.dlc);
+      if (decoder_.Add(f, 0.0, &cycle)) out.push_back(can::ToPoseRecord(cycle));
+    }
+    if (decoder_.Finish(&cycle)) out.push_back(can::ToPoseRecord(cycle));
+    return out;
+  }
+
+  int fds_[2] = {-1, -1};
+  std::unique_ptr<can::CanOutput> out_;
+  can::CycleDecoder decoder_;
+};
+
+TEST_F(PipelineCanInputTest, ASetPoseBeforeTheFirstScanIsThePublishedPoseOfTheFirstScan) {
+  SetPoseLocalizer localizer;
+  CanSinks sinks(out_.get());
+  LivePipeline p(PipelineOptions{}, &localizer, &sinks);
+  p.Start();
+  bool clamped = false;
+  Write(can::EncodeSetPoseFrame(0x258, Pose2(3.5, -1.25, DegToRad(30.0)), &clamped));
+  // The idle wake-up (every 0.1 s) reads it, and holds it: no clock yet.
+  ASSERT_TRUE(WaitFor([&] { return sinks.has_held(); }, 2.0));
+  EXPECT_TRUE(ReadCycles().empty());  // nothing is published before a scan
+  p.Submit(DeliveredNow(0));
+  ASSERT_TRUE(WaitFor([&] { return p.counters().can_cycles >= 1; }, 2.0));
+  std::vector<PoseRecord> cycles;
+  ASSERT_TRUE(WaitFor([&] {
+    for (const PoseRecord& r : ReadCycles()) cycles.push_back(r);
+    return !cycles.empty();
+  }, 2.0));
+  EXPECT_EQ(cycles[0].status, NavStatus::kExcellent);
+  EXPECT_NEAR(cycles[0].T_map_vehicle.x, 3.5, 1e-9);  // mm frames of an mm pose
+  EXPECT_NEAR(cycles[0].T_map_vehicle.y, -1.25, 1e-9);
+  EXPECT_NEAR(RadToDeg(cycles[0].T_map_vehicle.theta), 30.0, 1e-9);
+
+  // Odometry and then a re-init, during scan 1.
+  Write(can::EncodeOdometryFrame(0x25A, 0.8, 0.05, &clamped));
+  Write(can::EncodeOdometryFrame(0x25A, 0.9, 0.04, &clamped));
+  Write(can::EncodeCommandFrame(0x259, can::kCommandReinitialize));
+  p.Submit(DeliveredNow(1));
+  ASSERT_TRUE(WaitFor([&] { return p.counters().processed == 2; }, 2.0));
+  bool saw_reinit = false;
+  ASSERT_TRUE(WaitFor([&] {
+    for (const PoseRecord& r : ReadCycles()) saw_reinit |= r.status == NavStatus::kNotLocalized;
+    return saw_reinit;
+  }, 2.0));
+  p.Stop();
+
+  // The set pose took the first scan's end as its stamp; the odometry the second's.
+  EXPECT_DOUBLE_EQ(localizer.set_pose_stamp, SyntheticScan(0).EndTime());
+  ASSERT_EQ(localizer.odometry.size(), 2u);
+  EXPECT_NEAR(localizer.odometry[0].v, 0.8, 1e-6);
+  EXPECT_NEAR(localizer.odometry[1].omega, 0.04, 1e-6);
+  EXPECT_GE(localizer.odometry[0].stamp, SyntheticScan(1).EndTime());  // or a later idle stamp
+  EXPECT_DOUBLE_EQ(localizer.odometry[1].stamp, localizer.odometry[0].stamp);
+  const can::InputApplyCounts t = sinks.totals();
+  EXPECT_EQ(t.held, 1u);
+  EXPECT_EQ(t.set_pose, 1u);
+  EXPECT_EQ(t.odometry, 2u);
+  EXPECT_EQ(t.reinitialize, 1u);
+  EXPECT_EQ(out_->input_counters().accepted, 4u);
+  EXPECT_EQ(out_->input_counters().ignored(), 0u);
+}
+
+}  // namespace
+}  // namespace reflo::live
