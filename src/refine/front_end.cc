@@ -30,16 +30,6 @@ OdomSample Interpolate(const std::vector<OdomSample>& odom, size_t i, double t) 
 
 }  // namespace
 
-Status FrontEndOptions::Validate() const {
-  if (!(keyframe_distance > 0.0) || !(keyframe_angle > 0.0) || !(turn_rate > 0.0) || !(velocity_window > 0.0) ||
-      !(odometry_max_gap > 0.0)) {
-    return Status::InvalidInput(
-        "front end options keyframe_distance, keyframe_angle, turn_rate, velocity_window, odometry_max_gap must be > 0");
-  }
-  if (min_matched < 2) return Status::InvalidInput("front end option min_matched must be >= 2");
-  return Status::Ok();
-}
-
 FrontEnd::FrontEnd(const LocalizerOptions& localizer_options, const ReflectorMap& nav_map,
                    const ReflectorMap* init_map, const Mount& mount, const FrontEndOptions& options)
     : localizer_options_(localizer_options), nav_map_(nav_map), init_map_(init_map), mount_(mount),

@@ -40,50 +40,6 @@ const char* ToString(MountComponentState s) {
   return "?";
 }
 
-Status RefineOptions::Validate() const {
-  auto positive = [](double v, const char* name) -> Status {
-    if (!(v > 0.0) || !std::isfinite(v)) return Status::InvalidInput(std::string("refine option ") + name + " must be > 0");
-    return Status::Ok();
-  };
-  for (auto [v, n] : {std::pair{range_sigma, "range_sigma"}, {bearing_sigma, "bearing_sigma"},
-                      {lateral_sigma, "lateral_sigma"}, {map_sigma, "map_sigma"},
-                      {odometry_translation_sigma_min, "odometry_translation_sigma_min"},
-                      {odometry_rotation_sigma_min, "odometry_rotation_sigma_min"},
-                      {max_motion_gap, "max_motion_gap"}, {association_chi2, "association_chi2"},
-                      {outlier_threshold, "outlier_threshold"}, {max_mount_sigma_xy, "max_mount_sigma_xy"},
-                      {max_mount_sigma_yaw, "max_mount_sigma_yaw"}, {max_reflector_sigma, "max_reflector_sigma"},
-                      {drawing_sigma_xy, "drawing_sigma_xy"}, {drawing_sigma_yaw, "drawing_sigma_yaw"},
-                      {function_tolerance, "function_tolerance"},
-                      {new_reflector_cluster_radius, "new_reflector_cluster_radius"}}) {
-    Status s = positive(v, n);
-    if (!s.ok()) return s;
-  }
-  if (accel_sigma < 0.0 || yaw_accel_sigma < 0.0 || (accel_sigma > 0.0) != (yaw_accel_sigma > 0.0)) {
-    return Status::InvalidInput("refine options accel_sigma / yaw_accel_sigma must both be > 0, or both 0 (off)");
-  }
-  if (odometry_translation_sigma_per_m < 0.0 || odometry_rotation_sigma_per_m < 0.0) {
-    return Status::InvalidInput("refine odometry sigma per metre must be >= 0");
-  }
-  if (loss_scales.empty()) return Status::InvalidInput("refine option loss_scales must not be empty");
-  for (double s : loss_scales) {
-    if (!(s > 0.0)) return Status::InvalidInput("refine option loss_scales: every scale must be > 0");
-  }
-  if (max_rounds < 1 || max_iterations < 1 || num_threads < 1 || min_observations < 1 ||
-      new_reflector_min_detections < 1) {
-    return Status::InvalidInput("refine options max_rounds, max_iterations, num_threads, min_observations, "
-                                "new_reflector_min_detections must be >= 1");
-  }
-  if (!(association_change_tolerance >= 0.0 && association_change_tolerance < 1.0)) {
-    return Status::InvalidInput("refine option association_change_tolerance must be in [0, 1)");
-  }
-  if (min_fixed_separation < 0.0 || min_distance_for_yaw < 0.0 || min_turn_for_x < 0.0 ||
-      new_reflector_min_distance < 0.0) {
-    return Status::InvalidInput("refine options min_fixed_separation, min_distance_for_yaw, min_turn_for_x, "
-                                "new_reflector_min_distance must be >= 0");
-  }
-  return Status::Ok();
-}
-
 namespace {
 
 class ProgressCallback : public ceres::IterationCallback {
@@ -103,14 +59,23 @@ class ProgressCallback : public ceres::IterationCallback {
   std::string label_;
 };
 
-Status Solve(ceres::Problem* problem, const RefineOptions& options, const std::string& label,
+// The sparse library to use: the configured one if this Ceres has it.
+ceres::SparseLinearAlgebraLibraryType SparseLibraryFor(const RefineOptions& options) {
+  if (options.sparse_library == SparseLibrary::kSuiteSparse &&
+      ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)) {
+    return ceres::SUITE_SPARSE;
+  }
+  return ceres::EIGEN_SPARSE;
+}
+
+// max_iterations: the solve's cap (options.max_iterations for solves that
+// must converge, the intermediate cap for rounds that re-association follows).
+Status Solve(ceres::Problem* problem, const RefineOptions& options, int max_iterations, const std::string& label,
              const ProgressFn& progress, RoundSummary* round) {
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-  so.sparse_linear_algebra_library_type = options.sparse_library == SparseLibrary::kEigenSparse
-                                              ? ceres::EIGEN_SPARSE
-                                              : ceres::SUITE_SPARSE;
-  so.max_num_iterations = options.max_iterations;
+  so.sparse_linear_algebra_library_type = SparseLibraryFor(options);
+  so.max_num_iterations = max_iterations;
   so.function_tolerance = options.function_tolerance;
   so.num_threads = options.num_threads;
   so.logging_type = ceres::SILENT;
@@ -287,6 +252,9 @@ StatusOr<RefineResult> Refine(const RefineData& data, const ReflectorMap& nomina
   }
 
   RefineResult result;
+  if (options.sparse_library == SparseLibrary::kSuiteSparse && SparseLibraryFor(options) != ceres::SUITE_SPARSE) {
+    result.warnings.push_back("this Ceres has no SuiteSparse: factorising with Eigen's sparse Cholesky (slower)");
+  }
   // Excitation pre-check: what the drive can tell about the mount.
   double distance = 0.0, turn = 0.0;
   for (size_t k = 1; k < data.keyframes.size(); ++k) {
@@ -332,7 +300,8 @@ StatusOr<RefineResult> Refine(const RefineData& data, const ReflectorMap& nomina
     if (built.observations == 0) {
       return Status::InvalidInput("no detection of the logs is associated with a map reflector: nothing to refine");
     }
-    Status s = Solve(built.problem.get(), options, "baseline (input map and mount)", progress, nullptr);
+    Status s = Solve(built.problem.get(), options, options.max_iterations, "baseline (input map and mount)",
+                     progress, nullptr);
     if (!s.ok()) return s;
     result.residuals_before = MetricResiduals(data, base, true);
     result.rms_before = Rms(result.residuals_before);
@@ -348,7 +317,9 @@ StatusOr<RefineResult> Refine(const RefineData& data, const ReflectorMap& nomina
     BuiltProblem built = internal::BuildProblem(data, options, spec, &st);
     summary.observations = built.observations;
     if (built.observations == 0) return Status::InvalidInput("no associated observations are left to refine");
-    Status s = Solve(built.problem.get(), options, "round " + std::to_string(round + 1), progress, &summary);
+    const int cap = options.max_intermediate_iterations > 0 ? options.max_intermediate_iterations
+                                                            : options.max_iterations;
+    Status s = Solve(built.problem.get(), options, cap, "round " + std::to_string(round + 1), progress, &summary);
     if (!s.ok()) return s;
     if (round == 0 && options.noise_scaling == NoiseScaling::kFromResiduals) RescaleNoise(data, &st);
     const double gate = std::max(options.association_chi2, 4.0 * summary.loss_scale * summary.loss_scale);
@@ -390,7 +361,7 @@ StatusOr<RefineResult> Refine(const RefineData& data, const ReflectorMap& nomina
     RoundSummary summary;
     summary.loss_scale = spec.loss_scale;
     summary.observations = built.observations;
-    Status s = Solve(built.problem.get(), options, label, progress, &summary);
+    Status s = Solve(built.problem.get(), options, options.max_iterations, label, progress, &summary);
     result.rounds.push_back(summary);
     return s;
   };

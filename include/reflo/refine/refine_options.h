@@ -14,9 +14,18 @@ enum class NewReflectorPolicy {
   kAdd,     // added to the output map (--add_new)
 };
 
-// Sparse library behind SPARSE_NORMAL_CHOLESKY (refinement-notes.md section 9:
-// EIGEN_SPARSE is licence-clean and the default).
+// Sparse library behind SPARSE_NORMAL_CHOLESKY (refinement-notes.md sections
+// 8-9). EIGEN_SPARSE is licence-clean and the default of the code; the build
+// option REFLO_REFINE_SUITESPARSE (on when Ceres has SuiteSparse, as Debian's
+// does) makes CHOLMOD the default: 2.6x faster factorisations on the site
+// scenario, and Debian's libceres links CHOLMOD either way.
 enum class SparseLibrary { kEigenSparse, kSuiteSparse };
+
+#ifdef REFLO_REFINE_DEFAULT_SUITESPARSE
+inline constexpr SparseLibrary kDefaultSparseLibrary = SparseLibrary::kSuiteSparse;
+#else
+inline constexpr SparseLibrary kDefaultSparseLibrary = SparseLibrary::kEigenSparse;
+#endif
 
 // Whether the observation noise is rescaled from the residuals after the first
 // solve (so that the whitened RMS per component is about 1).
@@ -74,8 +83,12 @@ struct RefineOptions {
   double new_reflector_cluster_radius = 0.1; // m
   int new_reflector_min_detections = 10;
   // Ceres.
-  SparseLibrary sparse_library = SparseLibrary::kEigenSparse;
-  int max_iterations = 100;
+  SparseLibrary sparse_library = kDefaultSparseLibrary;  // unavailable in Ceres: Eigen, with a warning
+  int max_iterations = 100;           // per solve that must converge (the baseline and the final one)
+  // Per round that re-association follows: it only has to move the estimate
+  // far enough for the next association; the final solve converges. 0 = as
+  // max_iterations.
+  int max_intermediate_iterations = 5;
   double function_tolerance = 1e-9;
   int num_threads = 2;
 
