@@ -27,7 +27,8 @@ Status CanOutputOptions::Validate() const {
       }
     }
     if (socketcan_iface.empty()) {
-      return Status::InvalidInput("CAN input frames need a SocketCAN interface to read from");
+      return Status::InvalidInput(
+          "CAN input frames (can_input.enabled) need a SocketCAN interface to read from (--can=IFACE)");
     }
   }
   if (!candump_path.empty()) {

@@ -1,4 +1,5 @@
-# LocalizerOptions <-> YAML (yaml-cpp). No gflags/glog.
+# The --config YAML file (yaml-cpp) onto the options structs. No gflags/glog.
+# It checks the `refine:` sections with reflo_refine_options, never with Ceres.
 find_package(yaml-cpp REQUIRED)
-add_library(reflo_config STATIC localizer_config.cc)
-target_link_libraries(reflo_config PUBLIC reflo_core PRIVATE yaml-cpp)
+add_library(reflo_config STATIC config.cc)
+target_link_libraries(reflo_config PUBLIC reflo_core reflo_can reflo_refine_options PRIVATE yaml-cpp)

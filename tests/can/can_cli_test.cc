@@ -123,5 +123,54 @@ TEST(LocalizeCanCliTest, MissingInterfaceIsExit2WithoutOutput) {
   EXPECT_EQ(text.find(") can0 260#0105010"), 18u) << text;
 }
 
+
+// The frame options come from the config file's can sections.
+TEST(LocalizeCanCliTest, ConfigSetsDeviceIdHeadingFormatAndExtensions) {
+  const std::string dir = TempDir("cli_can_config");
+  CliRun r = Reflo("simulate --scenario=corridor_1.4 --max_scans=3 --out_dir=" + dir + "/sim");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string config = dir + "/site.yaml", log = dir + "/can.log";
+  // can_input is for `run`; a replay ignores it rather than failing on the shared file.
+  Write(config,
+        "can: {device_id: 9, heading_format: eight_bytes}\n"
+        "can_extensions: {quality: true, quality_id: 0x300}\n"
+        "can_input: {enabled: true}\n");
+  r = Reflo("localize --map=" + dir + "/sim/map.yaml --scans=" + dir + "/sim/scans.log --poses_out=" + dir +
+            "/poses.csv --can_log=" + log + " --config=" + config);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("can: 3 cycles, 12 frames"), std::string::npos) << r.output;
+  const std::string text = ReadFile(log);
+  size_t status_frames = 0, heading8 = 0, quality = 0;
+  for (size_t at = 0; (at = text.find(" can0 ", at)) != std::string::npos; ++at) {
+    const std::string frame = text.substr(at + 6, text.find('\n', at) - at - 6);
+    if (frame.rfind("260#0109", 0) == 0) ++status_frames;              // device ID 9 in byte 1
+    if (frame.rfind("244#", 0) == 0 && frame.size() == 4 + 16) ++heading8;  // 8 data bytes
+    if (frame.rfind("300#", 0) == 0) ++quality;
+  }
+  EXPECT_EQ(status_frames, 3u) << text;
+  EXPECT_EQ(heading8, 3u) << text;
+  EXPECT_EQ(quality, 3u) << text;
+  // A bad key is exit 2 naming the file and line, with no output written.
+  Write(config, "can:\n  device_id: 9\n  heading: eight_bytes\n");
+  std::remove(log.c_str());
+  r = Reflo("localize --map=" + dir + "/sim/map.yaml --scans=" + dir + "/sim/scans.log --poses_out=" + dir +
+            "/poses2.csv --can_log=" + log + " --config=" + config);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("site.yaml:3: unknown key 'can.heading'"), std::string::npos) << r.output;
+  EXPECT_EQ(ReadFile(log), "");
+}
+
+// Input frames are read from SocketCAN only: `run` refuses them without --can
+// before it touches the scanner.
+TEST(RunCanCliTest, InputFramesWithoutCanInterfaceIsExit2) {
+  const std::string dir = TempDir("cli_run_input");
+  CliRun r = Reflo("simulate --scenario=corridor_1.4 --max_scans=1 --out_dir=" + dir + "/sim");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  Write(dir + "/input.yaml", "can_input: {enabled: true}\n");
+  r = Reflo("run --scanner=127.0.0.1:1 --map=" + dir + "/sim/map.yaml --config=" + dir + "/input.yaml");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("can_input.enabled needs --can=IFACE"), std::string::npos) << r.output;
+}
+
 }  // namespace
 }  // namespace reflo::can

@@ -1,1 +1,2 @@
 reflo_add_test(config_localizer_config_test SOURCES localizer_config_test.cc LIBS reflo_config reflo_core)
+reflo_add_test(config_config_test SOURCES config_test.cc LIBS reflo_config reflo_core)

@@ -112,6 +112,18 @@ TEST_F(RefineCliTest, BadFlagsAreExit2) {
   ExpectNoOutputs();
 }
 
+TEST_F(RefineCliTest, BadRefineConfigIsExit2WithoutOutput) {
+  const std::string config = Out("refine.yaml");
+  std::ofstream(config) << "refine:\n  map_sigma: 0.05\n  max_rounds: 0\n";
+  std::string err;
+  EXPECT_EQ(RunRefine("--map=" + Sim("map.yaml") + " --scans=" + Sim("scans.log") + Outputs() + " --config=" + config,
+                      &err),
+            2);
+  EXPECT_NE(err.find("refine.yaml:3: key 'refine.max_rounds'"), std::string::npos) << err;
+  ExpectNoOutputs();
+  fs::remove(config);
+}
+
 TEST_F(RefineCliTest, GoodRunWritesMapMountAndSelfContainedReport) {
   std::string err;
   ASSERT_EQ(RunRefine("--map=" + Sim("map.yaml") + " --scans=" + Sim("scans.log") + " --mount=" + Sim("mount.yaml") +

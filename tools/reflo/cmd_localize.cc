@@ -20,7 +20,6 @@
 #include "command.h"
 #include "localization_inputs.h"
 #include "reflo/can/can_output.h"
-#include "reflo/config/localizer_config.h"
 #include "reflo/core/localizer.h"
 #include "reflo/io/map_io.h"
 #include "reflo/io/mount_io.h"
@@ -40,7 +39,7 @@ DECLARE_string(initial_pose);
 DECLARE_string(poses_out);
 DECLARE_string(can_log);
 DECLARE_string(can_iface);
-DEFINE_bool(print_config, false, "localize: print the effective localizer options as YAML and exit");
+DEFINE_bool(print_config, false, "localize: print the effective options (every --config section) as YAML and exit");
 
 namespace reflo::cli {
 namespace {
@@ -70,9 +69,9 @@ bool ParsePose(const std::string& text, Pose2* pose) {
 
 int RunLocalize() {
   LocalizationInputs inputs;
-  if (Status s = LoadLocalizerOptions(&inputs.options); !s.ok()) return Fail(kName, s);
+  if (Status s = LoadConfigFlag(&inputs.config); !s.ok()) return Fail(kName, s);
   if (FLAGS_print_config) {
-    std::fputs(DumpLocalizerConfig(inputs.options).c_str(), stdout);
+    std::fputs(DumpConfig(inputs.config).c_str(), stdout);
     return 0;
   }
   if (FLAGS_map.empty()) return UsageError(kName, "--map=FILE is required");
@@ -104,7 +103,7 @@ int RunLocalize() {
   if (!reader.ok()) return Fail(kName, reader.status());
 
   StatusOr<std::unique_ptr<Localizer>> localizer =
-      Localizer::Create(inputs.options, inputs.map, inputs.init_map.get(), inputs.mount.T_vehicle_lidar);
+      Localizer::Create(inputs.config.localizer, inputs.map, inputs.init_map.get(), inputs.mount.T_vehicle_lidar);
   if (!localizer.ok()) return Fail(kName, localizer.status());
 
   const std::vector<std::string> extra = {"detected", "vx", "vy", "omega", "cov_xx", "cov_yy", "cov_tt"};
@@ -114,7 +113,8 @@ int RunLocalize() {
   // CAN output setup hook (--can_log / --can_iface): create the CanOutput here.
   std::unique_ptr<can::CanOutput> can_output;
   if (!FLAGS_can_log.empty() || !FLAGS_can_iface.empty()) {
-    can::CanOutputOptions can_options;
+    can::CanOutputOptions can_options = inputs.config.can;  // frame options from --config
+    can_options.input.enabled = false;  // a replay has no vehicle to listen to (only `run` reads input frames)
     can_options.candump_path = FLAGS_can_log;
     can_options.socketcan_iface = FLAGS_can_iface;
     can_options.sorla.scan_rate_hz = FLAGS_scan_rate_hz;  // settings byte of 0x260

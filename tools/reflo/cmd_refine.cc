@@ -15,7 +15,7 @@
 #include <gflags/gflags.h>
 
 #include "command.h"
-#include "reflo/config/localizer_config.h"
+#include "localization_inputs.h"
 #include "reflo/io/atomic_file.h"
 #include "reflo/io/map_io.h"
 #include "reflo/io/mount_io.h"
@@ -80,17 +80,15 @@ void Progress(const std::string& line) {
 struct Inputs {
   std::vector<std::string> scans, odom, truth;
   ScanReaderOptions reader;
-  LocalizerOptions localizer;
-  ReflectorMap map;
-  std::unique_ptr<ReflectorMap> init_map;
-  Mount mount;
+  LocalizationInputs common;  // --config, --map, --init_map, --mount
   std::vector<std::vector<OdomSample>> odometry;
 };
 
 // Runs the front end over every log with the given map and mount.
 StatusOr<refine::RefineData> RunFrontEnd(const Inputs& in, const ReflectorMap& map, const Mount& mount,
                                          const char* pass) {
-  auto front = refine::FrontEnd::Create(in.localizer, map, in.init_map.get(), mount, {});
+  auto front = refine::FrontEnd::Create(in.common.config.localizer, map, in.common.init_map.get(), mount,
+                                        in.common.config.refine_keyframes);
   if (!front.ok()) return front.status();
   Scan scan;
   for (size_t l = 0; l < in.scans.size(); ++l) {
@@ -172,24 +170,8 @@ int RunRefine() {
   if (!format.ok()) return UsageError(kName, "--format: " + format.status().message());
   in.reader.format = *format;
   in.reader.scan_rate_hz = FLAGS_scan_rate_hz;
-  if (!FLAGS_config.empty()) {
-    auto loaded = LoadLocalizerConfig(FLAGS_config, in.localizer);
-    if (!loaded.ok()) return Fail(kName, loaded.status());
-    in.localizer = *loaded;
-  }
-  auto map = ReadMap(FLAGS_map);
-  if (!map.ok()) return Fail(kName, map.status());
-  in.map = std::move(*map);
-  if (!FLAGS_init_map.empty()) {
-    auto m = ReadMap(FLAGS_init_map);
-    if (!m.ok()) return Fail(kName, m.status());
-    in.init_map = std::make_unique<ReflectorMap>(std::move(*m));
-  }
-  if (!FLAGS_mount.empty()) {
-    auto m = ReadMount(FLAGS_mount);
-    if (!m.ok()) return Fail(kName, m.status());
-    in.mount = *m;
-  }
+  if (Status st = LoadConfigFlag(&in.common.config); !st.ok()) return Fail(kName, st);
+  if (Status st = LoadMapsAndMount(&in.common); !st.ok()) return Fail(kName, st);
   for (const auto& f : in.odom) {
     auto o = ReadOdometry(f);
     if (!o.ok()) return Fail(kName, o.status());
@@ -203,7 +185,7 @@ int RunRefine() {
   }
 
   // 1. Front end with the nominal map and mount.
-  auto data = RunFrontEnd(in, in.map, in.mount, "front end");
+  auto data = RunFrontEnd(in, in.common.map, in.common.mount, "front end");
   if (!data.ok()) return Fail(kName, data.status());
   Progress(std::to_string(data->scans_processed) + " scans, " + std::to_string(data->scans_localized) +
            " localized, " + std::to_string(data->keyframes.size()) + " keyframes, " +
@@ -214,9 +196,9 @@ int RunRefine() {
   }
 
   // 2. The batch solve.
-  refine::RefineOptions options;
-  options.new_reflectors = FLAGS_add_new ? refine::NewReflectorPolicy::kAdd : refine::NewReflectorPolicy::kReport;
-  auto result = refine::Refine(*data, in.map, in.mount, fixed, options, Progress);
+  refine::RefineOptions options = in.common.config.refine;
+  if (FLAGS_add_new) options.new_reflectors = refine::NewReflectorPolicy::kAdd;
+  auto result = refine::Refine(*data, in.common.map, in.common.mount, fixed, options, Progress);
   if (!result.ok()) return Fail(kName, result.status());
 
   Progress("refinement done");
@@ -273,8 +255,8 @@ int RunRefine() {
     refine::ReportInputs report;
     report.result = &*result;
     report.data = &*data;
-    report.nominal_map = &in.map;
-    report.nominal_mount = in.mount;
+    report.nominal_map = &in.common.map;
+    report.nominal_mount = in.common.mount;
     report.input_files = in.scans;
     report.input_files.insert(report.input_files.begin(), FLAGS_map);
     report.drives = drives;

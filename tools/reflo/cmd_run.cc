@@ -248,10 +248,13 @@ int RunRun() {
 
   // --- inputs -----------------------------------------------------------
   LocalizationInputs inputs;
-  if (Status s = LoadLocalizerOptions(&inputs.options); !s.ok()) return Fail(kName, s);
+  if (Status s = LoadConfigFlag(&inputs.config); !s.ok()) return Fail(kName, s);
+  if (inputs.config.can.input.enabled && FLAGS_can.empty()) {
+    return UsageError(kName, FLAGS_config + ": can_input.enabled needs --can=IFACE to read the input frames from");
+  }
   if (Status s = LoadMapsAndMount(&inputs); !s.ok()) return Fail(kName, s);
   StatusOr<std::unique_ptr<Localizer>> localizer =
-      Localizer::Create(inputs.options, inputs.map, inputs.init_map.get(), inputs.mount.T_vehicle_lidar);
+      Localizer::Create(inputs.config.localizer, inputs.map, inputs.init_map.get(), inputs.mount.T_vehicle_lidar);
   if (!localizer.ok()) return Fail(kName, localizer.status());
   std::optional<Pose2> warm_start;
   if (!state_path.empty()) {
@@ -290,8 +293,9 @@ int RunRun() {
 
   // --- outputs (after the scanner: the CAN settings byte needs its rate) ----
   std::unique_ptr<can::CanOutput> can_output;
-  if (!FLAGS_can.empty() || !FLAGS_can_log.empty()) {
-    can::CanOutputOptions can_options;
+  can::CanOutputOptions can_options = inputs.config.can;  // frame options from --config
+  // Input frames without --can is refused by Create() (exit 2), never ignored.
+  if (!FLAGS_can.empty() || !FLAGS_can_log.empty() || can_options.input.enabled) {
     can_options.candump_path = FLAGS_can_log;
     can_options.socketcan_iface = FLAGS_can;
     const double hz = (*driver)->info().scan_frequency_hz;

@@ -2,7 +2,6 @@
 
 #include <gflags/gflags.h>
 
-#include "reflo/config/localizer_config.h"
 #include "reflo/io/map_io.h"
 #include "reflo/io/mount_io.h"
 
@@ -13,11 +12,11 @@ DECLARE_string(mount);
 
 namespace reflo::cli {
 
-Status LoadLocalizerOptions(LocalizerOptions* options) {
+Status LoadConfigFlag(Config* config) {
   if (FLAGS_config.empty()) return Status::Ok();
-  StatusOr<LocalizerOptions> loaded = LoadLocalizerConfig(FLAGS_config, *options);
+  StatusOr<Config> loaded = LoadConfig(FLAGS_config, *config);
   if (!loaded.ok()) return loaded.status();
-  *options = *loaded;
+  *config = std::move(loaded).value();
   return Status::Ok();
 }
 

@@ -1,18 +1,18 @@
-// The inputs every localizing subcommand reads the same way: --config,
-// --map, --init_map and --mount.
+// The inputs every localizing subcommand (localize, run, refine) reads the
+// same way: --config, --map, --init_map and --mount.
 #ifndef REFLO_TOOLS_LOCALIZATION_INPUTS_H_
 #define REFLO_TOOLS_LOCALIZATION_INPUTS_H_
 
 #include <memory>
 
 #include "reflo/common/status.h"
-#include "reflo/core/localizer_options.h"
+#include "reflo/config/config.h"
 #include "reflo/core/types.h"
 
 namespace reflo::cli {
 
 struct LocalizationInputs {
-  LocalizerOptions options;               // defaults overridden by --config
+  Config config;                          // defaults overridden by --config
   ReflectorMap map;                       // --map
   std::unique_ptr<ReflectorMap> init_map; // --init_map, or null
   Mount mount;                            // --mount (default: LiDAR at the vehicle origin)
@@ -20,7 +20,7 @@ struct LocalizationInputs {
 
 // Reads the options (from --config, when given). Separate from the files so
 // that `localize --print_config` needs no map.
-Status LoadLocalizerOptions(LocalizerOptions* options);
+Status LoadConfigFlag(Config* config);
 // Reads --map (required by the caller), --init_map and --mount when given.
 Status LoadMapsAndMount(LocalizationInputs* inputs);
 

@@ -1,4 +1,5 @@
-// LocalizerOptions from a YAML file whose nested keys mirror the structs:
+// LocalizerOptions alone from a reflo config file (config.h has the whole
+// file; these read and write only its localizer sections):
 //
 //   # reflo-config 1
 //   extraction: {min_intensity: 800, centre_method: circle_fit}

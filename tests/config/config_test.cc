@@ -1,0 +1,135 @@
+// The whole config file: the CAN and refine sections beside the localizer's.
+#include "reflo/config/config.h"
+
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "reflo/config/localizer_config.h"
+
+namespace reflo {
+namespace {
+
+TEST(ConfigTest, CanSectionsSetTheFrameOptions) {
+  auto c = ParseConfig(
+      "can:\n"
+      "  device_id: 7\n"
+      "  heading_format: eight_bytes\n"
+      "  unmatched_pose: hold_last_good\n"
+      "  settings_byte: 0x02\n"
+      "can_extensions: {quality: true, quality_id: 0x300, timestamp: on, timestamp_id: 771}\n"
+      "can_input: {enabled: true, set_pose_id: 0x310, command_id: 0x311, odometry_id: 0x312, max_speed: 3}\n",
+      "site.yaml");
+  ASSERT_TRUE(c.ok()) << c.status().message();
+  EXPECT_EQ(c->can.sorla.device_id, 7);
+  EXPECT_EQ(c->can.sorla.heading_format, can::HeadingFormat::kEightBytesWithCounter);
+  EXPECT_EQ(c->can.sorla.unmatched_pose, can::UnmatchedPosePolicy::kHoldLastGood);
+  EXPECT_EQ(c->can.sorla.settings_byte, 2);
+  EXPECT_TRUE(c->can.extensions.quality.enabled);
+  EXPECT_EQ(c->can.extensions.quality.id, 0x300u);
+  EXPECT_TRUE(c->can.extensions.timestamp.enabled);
+  EXPECT_EQ(c->can.extensions.timestamp.id, 771u);
+  EXPECT_FALSE(c->can.extensions.velocity.enabled);
+  EXPECT_TRUE(c->can.input.enabled);
+  EXPECT_EQ(c->can.input.set_pose_id, 0x310u);
+  EXPECT_EQ(c->can.input.odometry_id, 0x312u);
+  EXPECT_EQ(c->can.input.max_speed, 3.0);
+  // The localizer and refine sections keep their defaults.
+  EXPECT_EQ(c->localizer.matching.gate_sigma, LocalizerOptions().matching.gate_sigma);
+  EXPECT_EQ(c->refine.map_sigma, refine::RefineOptions().map_sigma);
+}
+
+TEST(ConfigTest, RefineSectionsSetTheOfflineOptions) {
+  auto c = ParseConfig(
+      "refine:\n"
+      "  map_sigma: 0.03\n"
+      "  loss_scales: [4, 1.5]\n"
+      "  sparse_library: eigen_sparse\n"
+      "  new_reflectors: add\n"
+      "  max_intermediate_iterations: 0\n"
+      "refine_keyframes: {keyframe_distance: 0.5, min_matched: 4}\n",
+      "refine.yaml");
+  ASSERT_TRUE(c.ok()) << c.status().message();
+  EXPECT_EQ(c->refine.map_sigma, 0.03);
+  EXPECT_EQ(c->refine.loss_scales, (std::vector<double>{4.0, 1.5}));
+  EXPECT_EQ(c->refine.sparse_library, refine::SparseLibrary::kEigenSparse);
+  EXPECT_EQ(c->refine.new_reflectors, refine::NewReflectorPolicy::kAdd);
+  EXPECT_EQ(c->refine.max_intermediate_iterations, 0);
+  EXPECT_EQ(c->refine_keyframes.keyframe_distance, 0.5);
+  EXPECT_EQ(c->refine_keyframes.min_matched, 4);
+}
+
+TEST(ConfigTest, LocalizerReaderAcceptsAWholeSiteFile) {
+  // One file serves every subcommand: the localizer-only reader skips (but
+  // checks) the other sections.
+  auto o = ParseLocalizerConfig("matching: {gate_sigma: 4}\ncan: {device_id: 9}\nrefine: {map_sigma: 0.02}\n",
+                                "site.yaml");
+  ASSERT_TRUE(o.ok()) << o.status().message();
+  EXPECT_EQ(o->matching.gate_sigma, 4.0);
+  auto bad = ParseLocalizerConfig("can: {device_id: 0}\n", "site.yaml");
+  EXPECT_FALSE(bad.ok());
+}
+
+void ExpectError(const std::string& yaml, const std::string& fragment) {
+  auto c = ParseConfig(yaml, "bad.yaml");
+  ASSERT_FALSE(c.ok()) << yaml;
+  EXPECT_EQ(c.status().code(), StatusCode::kInvalidInput);
+  EXPECT_NE(c.status().message().find(fragment), std::string::npos) << c.status().message();
+  EXPECT_EQ(c.status().message().rfind("bad.yaml", 0), 0u) << c.status().message();
+}
+
+TEST(ConfigTest, MalformedCanAndRefineInputNamesFileLineAndKey) {
+  ExpectError("can:\n  device: 5\n", "bad.yaml:2: unknown key 'can.device'");
+  ExpectError("can_extension: {quality: true}\n", "unknown section 'can_extension'");
+  ExpectError("can: {heading_format: 6}\n", "expected one of four_bytes|eight_bytes");
+  ExpectError("can_extensions: {quality: maybe}\n", "expected true or false");
+  ExpectError("can_extensions: {quality_id: 0x}\n", "expected an 11-bit CAN ID");
+  ExpectError("can_extensions: {quality_id: 0x25G}\n", "expected an 11-bit CAN ID");
+  ExpectError("can_extensions: {quality_id: -1}\n", "expected an 11-bit CAN ID");
+  ExpectError("can_extensions:\n  quality: true\n  quality_id: 0x800\n",
+              "bad.yaml:3: key 'can_extensions.quality_id': expected an 11-bit CAN ID (0..0x7FF), got '0x800'");
+  ExpectError("can_extensions: {quality_id: [1]}\n", "expected a single value");
+  // Validate(): a SORLA ID, a clash, a device ID of 0; the message points at
+  // the key's line where it can, else names the section.
+  ExpectError("can_extensions: {quality: true, quality_id: 0x260}\n", "reserved by the SORLA protocol");
+  ExpectError("can_extensions: {quality: true, velocity: true, velocity_id: 0x250}\n", "both use ID 0x250");
+  ExpectError("can:\n  device_id: 0\n", "bad.yaml:2: key 'can.device_id'");
+  ExpectError("can_input: {enabled: true, set_pose_id: 0x259}\n", "bad.yaml: can_input: ");
+  ExpectError("can: {reopen_initial_backoff: 10, reopen_max_backoff: 1}\n", "reopen_initial_backoff");
+  ExpectError("refine: {loss_scales: 5}\n", "expected a list of numbers");
+  ExpectError("refine: {loss_scales: [5, x]}\n", "expected a number");
+  ExpectError("refine: {loss_scales: [[5]]}\n", "expected a list of numbers");
+  ExpectError("refine: {loss_scales: []}\n", "loss_scales must not be empty");
+  ExpectError("refine: {sparse_library: cholmod}\n", "expected one of eigen_sparse|suite_sparse");
+  ExpectError("refine:\n  map_sigma: -1\n", "bad.yaml:2: key 'refine.map_sigma'");
+  ExpectError("refine: {max_intermediate_iterations: -1}\n", "max_intermediate_iterations");
+  ExpectError("refine_keyframes: {min_matched: 1}\n", "min_matched");
+}
+
+TEST(ConfigTest, DumpReadsBackToTheSameConfig) {
+  Config c;
+  c.can.sorla.device_id = 11;
+  c.can.extensions.covariance.enabled = true;
+  c.can.extensions.covariance.id = 0x3AB;
+  c.refine.loss_scales = {3.0, 0.5};
+  c.refine_keyframes.keyframe_angle = 0.1;
+  const std::string text = DumpConfig(c);
+  EXPECT_NE(text.find("covariance_id: 0x3AB"), std::string::npos) << text;
+  EXPECT_NE(text.find("loss_scales: [3, 0.5]"), std::string::npos) << text;
+  // The shortest exact text: 0.1, not 0.10000000000000001.
+  EXPECT_NE(text.find("keyframe_angle: 0.1\n"), std::string::npos) << text;
+  auto back = ParseConfig(text, "dump.yaml");
+  ASSERT_TRUE(back.ok()) << back.status().message();
+  EXPECT_EQ(DumpConfig(*back), text);
+  EXPECT_EQ(back->can.extensions.covariance.id, 0x3ABu);
+  EXPECT_EQ(back->refine.loss_scales, c.refine.loss_scales);
+}
+
+TEST(ConfigTest, MissingFileIsNotFound) {
+  auto c = LoadConfig("/nonexistent/reflo.yaml");
+  ASSERT_FALSE(c.ok());
+  EXPECT_EQ(c.status().code(), StatusCode::kNotFound);
+}
+
+}  // namespace
+}  // namespace reflo
