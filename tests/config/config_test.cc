@@ -125,6 +125,14 @@ TEST(ConfigTest, DumpReadsBackToTheSameConfig) {
   EXPECT_EQ(back->refine.loss_scales, c.refine.loss_scales);
 }
 
+// The example shipped for integrators must stay loadable as the options evolve.
+TEST(ConfigTest, ShippedExampleLoads) {
+  auto c = LoadConfig(std::string(REFLO_SOURCE_DIR) + "/calib/site_config_example.yaml");
+  ASSERT_TRUE(c.ok()) << c.status().message();
+  EXPECT_TRUE(c->can.extensions.quality.enabled);
+  EXPECT_EQ(c->can.input.max_speed, 3.0);
+}
+
 TEST(ConfigTest, MissingFileIsNotFound) {
   auto c = LoadConfig("/nonexistent/reflo.yaml");
   ASSERT_FALSE(c.ok());
