@@ -13,6 +13,7 @@
 #include <vector>
 
 #include <gflags/gflags.h>
+#include <sys/resource.h>
 
 #include "command.h"
 #include "localization_inputs.h"
@@ -300,7 +301,12 @@ int RunRefine() {
               result->reflectors.size(), max_shift * 1000.0, result->rms_before * 1000.0,
               result->rms_after * 1000.0);
   for (const auto& w : result->warnings) std::printf("warning: %s\n", w.c_str());
-  std::printf("time %.1f s\n", elapsed);
+  // Peak resident memory of this process (Linux reports ru_maxrss in kB).
+  struct rusage usage {};
+  getrusage(RUSAGE_SELF, &usage);
+  const double cpu = static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+                     1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+  std::printf("time %.1f s wall, %.1f s CPU; peak memory %.0f MB\n", elapsed, cpu, usage.ru_maxrss / 1024.0);
   return 0;
 }
 
