@@ -6,7 +6,7 @@ file(GLOB REFLO_LIVE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.
 foreach(src ${REFLO_LIVE_TESTS})
   get_filename_component(name ${src} NAME_WE)
   set(libs reflo_live)
-  if(name STREQUAL "pipeline_test" OR name STREQUAL "run_cli_test")
+  if(name STREQUAL "pipeline_test" OR name STREQUAL "run_cli_test" OR name STREQUAL "pipeline_can_input_test")
     foreach(extra reflo_sim reflo_io)
       if(TARGET ${extra})
         list(APPEND libs ${extra})

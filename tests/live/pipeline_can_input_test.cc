@@ -2,12 +2,15 @@
 // controller writes set-pose / re-init / odometry frames (struct can_frame
 // bytes) into the peer of a socketpair standing in for the CAN socket; the
 // pipeline applies them on its localize thread; the SORLA frames reflo
-// publishes on the same socket are read back and decoded.
+// publishes on the same socket are read back and decoded. Once with a
+// stand-in localizer (every kind of frame), once with the real one on a
+// simulated scene where it cannot initialize by itself.
 #include <linux/can.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <memory>
 #include <mutex>
@@ -23,6 +26,8 @@
 #include "reflo/core/localizer.h"
 #include "reflo/live/live_pipeline.h"
 #include "reflo/live/net.h"
+#include "reflo/sim/scan_simulator.h"
+#include "reflo/sim/scenario.h"
 
 namespace reflo::live {
 namespace {
@@ -192,6 +197,93 @@ TEST_F(PipelineCanInputTest, ASetPoseBeforeTheFirstScanIsThePublishedPoseOfTheFi
   EXPECT_EQ(t.reinitialize, 1u);
   EXPECT_EQ(out_->input_counters().accepted, 4u);
   EXPECT_EQ(out_->input_counters().ignored(), 0u);
+}
+
+// The real localizer, which here cannot initialize (init.min_reflectors is
+// out of reach for the 3 reflectors in view): a set pose from the bus, a few
+// cm and half a degree off, is where it starts tracking; it then reports the
+// true pose. A re-init request from the bus drops it back to status 0.
+TEST_F(PipelineCanInputTest, TheRealLocalizerTracksFromASetPoseSentOnTheBus) {
+  sim::ScenarioParams params;
+  auto scenario = sim::MakeScenario("init_3", params);
+  ASSERT_TRUE(scenario.ok()) << scenario.status().message();
+  sim::ScanSimulator simulator(*scenario, 1);
+  std::vector<Scan> scans;
+  std::vector<PoseRecord> truths;
+  Scan scan;
+  PoseRecord truth;
+  while (scans.size() < 12 && simulator.Next(&scan, &truth)) {
+    scans.push_back(scan);
+    truths.push_back(truth);
+  }
+  ASSERT_EQ(scans.size(), 12u);
+  LocalizerOptions options;
+  options.init.min_reflectors = 50;
+  auto make = [&] {
+    return Localizer::Create(options, scenario->map, scenario->init_map ? &*scenario->init_map : nullptr,
+                             scenario->nominal_mount.T_vehicle_lidar);
+  };
+  {
+    // Without the set pose it never localizes.
+    auto alone = make();
+    ASSERT_TRUE(alone.ok()) << alone.status().message();
+    for (const Scan& s : scans) EXPECT_EQ((*alone)->Process(s).status, NavStatus::kNotLocalized);
+  }
+  auto localizer = make();
+  ASSERT_TRUE(localizer.ok());
+  CanSinks sinks(out_.get());
+  PipelineOptions po;
+  po.silence_scans = 200;  // 10 s: no silence publishes between the test's scans, one cycle per scan
+  LivePipeline p(po, localizer->get(), &sinks);
+  p.Start();
+  const Pose2& T0 = truths[0].T_map_vehicle;
+  bool clamped = false;
+  Write(can::EncodeSetPoseFrame(0x258, Pose2(T0.x + 0.04, T0.y - 0.03, T0.theta + DegToRad(0.5)), &clamped));
+  ASSERT_FALSE(clamped);
+  std::vector<PoseRecord> cycles;
+  auto submit = [&](size_t i) {
+    AssembledScan a;
+    a.scan = scans[i];
+    a.num_points_scan = a.points_received = a.scan.size();
+    a.scan_frequency_hz = 20.0;
+    a.host_rx_mono = MonoNow();
+    a.host_minus_scanner = WallNow() - a.scan.EndTime();
+    const uint64_t before = p.counters().can_cycles;
+    p.Submit(std::move(a));
+    // Published before the next scan (the send thread would otherwise publish only the newest of a batch).
+    ASSERT_TRUE(WaitFor([&] { return p.counters().can_cycles > before; }, 5.0));
+  };
+  for (size_t i = 0; i < 10; ++i) submit(i);
+  // The last of the first ten scans on the bus: localized at the truth.
+  ASSERT_TRUE(WaitFor([&] {
+    for (const PoseRecord& r : ReadCycles()) cycles.push_back(r);
+    return cycles.size() >= 10;
+  }, 5.0));
+  ASSERT_EQ(cycles.size(), 10u);
+  for (size_t i = 0; i < cycles.size(); ++i) {
+    EXPECT_TRUE(IsLocalized(cycles[i].status)) << i << ": status " << static_cast<int>(cycles[i].status);
+  }
+  const PoseRecord& tracked = cycles.back();
+  // Measured (bus resolution 1 mm, 0.01 deg): 0.00 mm, 0.020 deg. Bounds
+  // 10 mm / 0.15 deg: a wide margin, yet far inside the set pose's own error
+  // (50 mm, 0.5 deg), so the localizer did correct it from the reflectors.
+  const double err_xy = std::hypot(tracked.T_map_vehicle.x - truths[9].T_map_vehicle.x,
+                                   tracked.T_map_vehicle.y - truths[9].T_map_vehicle.y);
+  const double err_deg = RadToDeg(std::abs(NormalizeAngle(tracked.T_map_vehicle.theta - truths[9].T_map_vehicle.theta)));
+  std::printf("tracked from the CAN set pose: position error %.2f mm, heading error %.3f deg\n", err_xy * 1e3,
+              err_deg);
+  EXPECT_LT(err_xy, 0.010);
+  EXPECT_LT(err_deg, 0.15);
+
+  // A re-init request from the bus: initialization cannot lock here, so status 0.
+  Write(can::EncodeCommandFrame(0x259, can::kCommandReinitialize));
+  submit(10);
+  submit(11);
+  p.Stop();
+  for (const PoseRecord& r : ReadCycles()) cycles.push_back(r);
+  EXPECT_EQ(cycles.back().status, NavStatus::kNotLocalized);
+  EXPECT_EQ(sinks.totals().set_pose, 1u);
+  EXPECT_EQ(sinks.totals().reinitialize, 1u);
 }
 
 }  // namespace
