@@ -87,6 +87,7 @@ Status Solve(ceres::Problem* problem, const RefineOptions& options, int max_iter
     return Status::Internal("Ceres could not solve the refinement (" + label + "): " + summary.message);
   }
   if (round != nullptr) {
+    round->label = label;
     round->iterations = static_cast<int>(summary.iterations.size());
     round->initial_cost = summary.initial_cost;
     round->final_cost = summary.final_cost;

@@ -295,11 +295,12 @@ std::string RenderReportHtml(const ReportInputs& in) {
     }
     o << "</table>\n";
   }
-  o << "<h2>Solver rounds</h2>\n<table><tr><th>round</th><th>Huber scale (sigma)</th><th>observations</th>"
+  o << "<h2>Solver rounds</h2>\n<table><tr><th>solve</th><th>Huber scale (sigma)</th><th>observations</th>"
        "<th>iterations</th><th>initial cost</th><th>final cost</th><th>associations changed</th></tr>\n";
   for (size_t i = 0; i < r.rounds.size(); ++i) {
     const auto& s = r.rounds[i];
-    o << "<tr><td>" << i + 1 << "</td><td>" << Fmt("%g", s.loss_scale) << "</td><td>" << s.observations << "</td><td>"
+    const std::string label = s.label.empty() ? std::to_string(i + 1) : s.label;
+    o << "<tr><td>" << Escape(label) << "</td><td>" << Fmt("%g", s.loss_scale) << "</td><td>" << s.observations << "</td><td>"
       << s.iterations << "</td><td>" << Fmt("%.6g", s.initial_cost) << "</td><td>" << Fmt("%.6g", s.final_cost)
       << "</td><td>" << s.associations_changed << "</td></tr>\n";
   }

@@ -135,6 +135,12 @@ std::vector<double> RmsSeries(const std::vector<refine::ScanOutcome>& outcomes) 
 
 int LocalizedCount(const refine::RefineData& d) { return d.scans_localized; }
 
+int Localized(const std::vector<refine::ScanOutcome>& outcomes) {
+  int n = 0;
+  for (const auto& o : outcomes) n += IsLocalized(o.status) ? 1 : 0;
+  return n;
+}
+
 int RunRefine() {
   const auto t0 = std::chrono::steady_clock::now();
   Progress("start");
@@ -225,9 +231,9 @@ int RunRefine() {
       mean_refined += b;
       ++logs_compared;
     }
-    std::printf("%s: localized %d -> %d scans; mean residual RMS %.2f -> %.2f mm", d.label.c_str(),
-                static_cast<int>(data->outcomes[l].size()), static_cast<int>(again->outcomes[l].size()), a * 1000.0,
-                b * 1000.0);
+    std::printf("%s: %zu scans, localized (status 1-3) %d -> %d; mean residual RMS %.2f -> %.2f mm",
+                d.label.c_str(), data->outcomes[l].size(), Localized(data->outcomes[l]), Localized(again->outcomes[l]),
+                a * 1000.0, b * 1000.0);
     if (d.has_truth) {
       std::printf("; mean position error vs truth %.2f -> %.2f mm", refine::FiniteMean(d.error_nominal) * 1000.0,
                   refine::FiniteMean(d.error_refined) * 1000.0);

@@ -53,6 +53,7 @@ enum class MountComponentState {
 };
 
 struct RoundSummary {
+  std::string label;        // "round 1", ..., "final (outliers dropped)"
   double loss_scale = 0.0;  // sigma units
   int iterations = 0;
   double initial_cost = 0.0;
