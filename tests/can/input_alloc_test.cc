@@ -1,5 +1,6 @@
 // InputApplier::PollAndApply runs before every scan in `reflo run`: with
 // frames waiting it must not allocate. Counts global operator new calls.
+#include <gtest/gtest.h>
 #include <linux/can.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -9,8 +10,6 @@
 #include <cstdlib>
 #include <cstring>
 #include <new>
-
-#include <gtest/gtest.h>
 
 #include "reflo/can/can_output.h"
 #include "reflo/can/input_applier.h"

@@ -4,6 +4,7 @@
 #include "reflo/can/input_applier.h"
 
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <linux/can.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -13,8 +14,6 @@
 #include <cstring>
 #include <memory>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "reflo/can/can_output.h"
 #include "reflo/can/socketcan_sink.h"
@@ -33,7 +32,9 @@ class RecordingLocalizer : public Localizer {
     double v = 0, omega = 0;
   };
   const LocalizationResult& Process(const Scan&) override { return result_; }
-  void AddOdometry(const OdomSample& s) override { calls.push_back({InputKind::kOdometry, Pose2(), s.stamp, s.v, s.omega}); }
+  void AddOdometry(const OdomSample& s) override {
+    calls.push_back({InputKind::kOdometry, Pose2(), s.stamp, s.v, s.omega});
+  }
   void SetPose(const Pose2& T, double stamp) override { calls.push_back({InputKind::kSetPose, T, stamp}); }
   void RequestReinitialization() override { calls.push_back({InputKind::kReinitialize, Pose2(), 0}); }
   std::vector<Call> calls;
@@ -128,13 +129,13 @@ TEST_F(InputApplierTest, EachKindReachesTheLocalizerInArrivalOrderWithTheGivenSt
 TEST_F(InputApplierTest, BadFramesAreIgnoredAndCounted) {
   Open(true);
   const uint8_t eight[8] = {0, 0, 1, 0, 0, 2, 0, 3};
-  ASSERT_TRUE(WriteRaw(0x258, eight, 7));  // set pose, DLC 7
-  ASSERT_TRUE(WriteRaw(0x259, eight, 2));  // command, DLC 2
-  ASSERT_TRUE(WriteRaw(0x25A, eight, 0));  // odometry, DLC 0
-  ASSERT_TRUE(WriteRaw(0x300, eight, 8));  // not an input ID
-  ASSERT_TRUE(WriteRaw(0x258 | CAN_EFF_FLAG, eight, 8));  // 29-bit ID
-  ASSERT_TRUE(WriteRaw(0x258 | CAN_RTR_FLAG, eight, 8));  // remote request
-  ASSERT_TRUE(WriteRaw(CAN_ERR_FLAG | 0x40, eight, 8));   // error frame
+  ASSERT_TRUE(WriteRaw(0x258, eight, 7));                       // set pose, DLC 7
+  ASSERT_TRUE(WriteRaw(0x259, eight, 2));                       // command, DLC 2
+  ASSERT_TRUE(WriteRaw(0x25A, eight, 0));                       // odometry, DLC 0
+  ASSERT_TRUE(WriteRaw(0x300, eight, 8));                       // not an input ID
+  ASSERT_TRUE(WriteRaw(0x258 | CAN_EFF_FLAG, eight, 8));        // 29-bit ID
+  ASSERT_TRUE(WriteRaw(0x258 | CAN_RTR_FLAG, eight, 8));        // remote request
+  ASSERT_TRUE(WriteRaw(CAN_ERR_FLAG | 0x40, eight, 8));         // error frame
   const uint8_t bad_theta[8] = {0, 0, 1, 0, 0, 2, 0x46, 0x51};  // 18001 * 0.01 deg
   ASSERT_TRUE(WriteRaw(0x258, bad_theta, 8));
   const uint8_t bad_command[1] = {0x02};
@@ -177,7 +178,8 @@ TEST_F(InputApplierTest, AFloodIsDrainedOverSeveralPollsInOrder) {
   constexpr int kFrames = 150;  // > 2 polls of CanOutput::kMaxInputFramesPerPoll (64)
   bool clamped = false;
   for (int i = 0; i < kFrames; ++i) {
-    ASSERT_TRUE(Write(EncodeOdometryFrame(0x25A, 0.001 * (i + 1), 0.0, &clamped))) << i << ": " << std::strerror(errno);
+    ASSERT_TRUE(Write(EncodeOdometryFrame(0x25A, 0.001 * (i + 1), 0.0, &clamped)))
+        << i << ": " << std::strerror(errno);
   }
   std::vector<uint64_t> per_poll;
   for (int poll = 0; poll < 5; ++poll) {

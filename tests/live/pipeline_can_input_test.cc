@@ -5,6 +5,7 @@
 // publishes on the same socket are read back and decoded. Once with a
 // stand-in localizer (every kind of frame), once with the real one on a
 // simulated scene where it cannot initialize by itself.
+#include <gtest/gtest.h>
 #include <linux/can.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -15,8 +16,6 @@
 #include <memory>
 #include <mutex>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "live_test_util.h"
 #include "reflo/can/can_output.h"
@@ -161,10 +160,12 @@ TEST_F(PipelineCanInputTest, ASetPoseBeforeTheFirstScanIsThePublishedPoseOfTheFi
   p.Submit(DeliveredNow(0));
   ASSERT_TRUE(WaitFor([&] { return p.counters().can_cycles >= 1; }, 2.0));
   std::vector<PoseRecord> cycles;
-  ASSERT_TRUE(WaitFor([&] {
-    for (const PoseRecord& r : ReadCycles()) cycles.push_back(r);
-    return !cycles.empty();
-  }, 2.0));
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        for (const PoseRecord& r : ReadCycles()) cycles.push_back(r);
+        return !cycles.empty();
+      },
+      2.0));
   EXPECT_EQ(cycles[0].status, NavStatus::kExcellent);
   EXPECT_NEAR(cycles[0].T_map_vehicle.x, 3.5, 1e-9);  // mm frames of an mm pose
   EXPECT_NEAR(cycles[0].T_map_vehicle.y, -1.25, 1e-9);
@@ -177,10 +178,12 @@ TEST_F(PipelineCanInputTest, ASetPoseBeforeTheFirstScanIsThePublishedPoseOfTheFi
   p.Submit(DeliveredNow(1));
   ASSERT_TRUE(WaitFor([&] { return p.counters().processed == 2; }, 2.0));
   bool saw_reinit = false;
-  ASSERT_TRUE(WaitFor([&] {
-    for (const PoseRecord& r : ReadCycles()) saw_reinit |= r.status == NavStatus::kNotLocalized;
-    return saw_reinit;
-  }, 2.0));
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        for (const PoseRecord& r : ReadCycles()) saw_reinit |= r.status == NavStatus::kNotLocalized;
+        return saw_reinit;
+      },
+      2.0));
   p.Stop();
 
   // The set pose took the first scan's end as its stamp; the odometry the second's.
@@ -255,10 +258,12 @@ TEST_F(PipelineCanInputTest, TheRealLocalizerTracksFromASetPoseSentOnTheBus) {
   };
   for (size_t i = 0; i < 10; ++i) submit(i);
   // The last of the first ten scans on the bus: localized at the truth.
-  ASSERT_TRUE(WaitFor([&] {
-    for (const PoseRecord& r : ReadCycles()) cycles.push_back(r);
-    return cycles.size() >= 10;
-  }, 5.0));
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        for (const PoseRecord& r : ReadCycles()) cycles.push_back(r);
+        return cycles.size() >= 10;
+      },
+      5.0));
   ASSERT_EQ(cycles.size(), 10u);
   for (size_t i = 0; i < cycles.size(); ++i) {
     EXPECT_TRUE(IsLocalized(cycles[i].status)) << i << ": status " << static_cast<int>(cycles[i].status);
@@ -269,7 +274,8 @@ TEST_F(PipelineCanInputTest, TheRealLocalizerTracksFromASetPoseSentOnTheBus) {
   // (50 mm, 0.5 deg), so the localizer did correct it from the reflectors.
   const double err_xy = std::hypot(tracked.T_map_vehicle.x - truths[9].T_map_vehicle.x,
                                    tracked.T_map_vehicle.y - truths[9].T_map_vehicle.y);
-  const double err_deg = RadToDeg(std::abs(NormalizeAngle(tracked.T_map_vehicle.theta - truths[9].T_map_vehicle.theta)));
+  const double err_deg =
+      RadToDeg(std::abs(NormalizeAngle(tracked.T_map_vehicle.theta - truths[9].T_map_vehicle.theta)));
   std::printf("tracked from the CAN set pose: position error %.2f mm, heading error %.3f deg\n", err_xy * 1e3,
               err_deg);
   EXPECT_LT(err_xy, 0.010);

@@ -2,6 +2,8 @@
 // scan's Process (after the warm start) and at idle wake-ups, with a
 // scanner-clock stamp that never goes back; a command it applies shows in the
 // published pose.
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -10,8 +12,6 @@
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "live_test_util.h"
 #include "reflo/core/localizer.h"
@@ -141,7 +141,8 @@ TEST(PipelineInputTest, CalledOnTheLocalizeThreadBeforeEachProcessAndWhenIdle) {
   double latest = -1e300;  // the newest stamp given before (idle wake-ups on a loaded machine)
   for (size_t i = 0; i < events.size(); ++i) {
     EXPECT_EQ(events[i].thread, localize_thread) << i;
-    if (events[i].kind == Event::kApplyInput && i + 1 < events.size() && events[i + 1].kind == Event::kProcess) {
+    if (events[i].kind == Event::kApplyInput && i + 1 < events.size() &&
+        events[i + 1].kind == Event::kProcess) {
       // Right before a Process: stamped with that scan's end (or a later stamp already given).
       ASSERT_GE(i, before_scans);
       EXPECT_DOUBLE_EQ(events[i].stamp, std::max(latest, SyntheticScan(processed).EndTime())) << i;
@@ -198,7 +199,8 @@ TEST(PipelineInputTest, TheWarmStartComesFirstAndFlagDroppedScansStillTakeInput)
   // (idle wake-ups may come between the two scans; a stamp never goes back)
   size_t k = 2;
   double latest = events[1].stamp;
-  while (k + 1 < events.size() && events[k].kind == Event::kApplyInput && events[k + 1].kind != Event::kProcess) {
+  while (k + 1 < events.size() && events[k].kind == Event::kApplyInput &&
+         events[k + 1].kind != Event::kProcess) {
     latest = std::max(latest, events[k].stamp);
     ++k;
   }

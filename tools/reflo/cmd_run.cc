@@ -81,7 +81,7 @@ bool ParseScanner(const std::string& text, std::string* host, int* port) {
 // The CAN input counters, copied under the CAN lock for the stats lines.
 struct CanInputStats {
   bool enabled = false;
-  can::InputCounters frames;   // decoded: accepted / ignored (unknown ID, wrong DLC, out of range)
+  can::InputCounters frames;  // decoded: accepted / ignored (unknown ID, wrong DLC, out of range)
   can::InputApplyCounts applied;
 };
 
