@@ -1,2 +1,11 @@
 reflo_add_test(cli_test SOURCES cli_test.cc LIBS)
 add_dependencies(cli_test reflo)
+
+# The brief: Ceres stays out of the online path. The vehicle's binary (reflo:
+# localize, run, CAN) must carry no Ceres code and load no CHOLMOD; the same
+# check on reflo-refine shows that the pattern would find it.
+add_test(NAME cli_online_binary_has_no_ceres
+  COMMAND sh -c "if nm -C '$<TARGET_FILE:reflo>' | grep -q 'ceres::'; then echo 'reflo contains Ceres code'; exit 1; fi; \
+if ldd '$<TARGET_FILE:reflo>' | grep -qi cholmod; then echo 'reflo loads CHOLMOD'; exit 1; fi; \
+if ! nm -C '$<TARGET_FILE:reflo-refine>' | grep -q 'ceres::Solve'; then echo 'no Ceres in reflo-refine: the check is blind'; exit 1; fi; \
+echo 'reflo: no Ceres, no CHOLMOD; reflo-refine: Ceres'")

@@ -15,7 +15,7 @@
 #include "reflo/io/pose_csv.h"
 
 DEFINE_string(poses, "", "pose CSV to evaluate (stamp,x,y,theta,status,rms,matched)");
-DEFINE_string(truth, "", "ground-truth pose CSV (same stamps)");
+DECLARE_string(truth);  // common_flags.cc
 DEFINE_string(true_map, "", "true reflector map; with --map, compares the maps by reflector id");
 DEFINE_string(true_mount, "", "true mounting calibration; with --mount, compares the mounts");
 DEFINE_double(stamp_tolerance_s, 1e-4,

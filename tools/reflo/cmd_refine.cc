@@ -38,7 +38,7 @@ DECLARE_double(scan_rate_hz);
 DECLARE_string(map_out);
 DECLARE_string(mount_out);
 DECLARE_string(report);
-DECLARE_string(truth);  // defined by cmd_evaluate.cc
+DECLARE_string(truth);
 DEFINE_string(fixed, "", "refine: surveyed reflector IDs held fixed, ID[,ID...] (at least 2, well apart)");
 DEFINE_bool(add_new, false, "refine: add reflectors seen in the logs but missing from the map");
 

@@ -24,13 +24,24 @@ struct Command {
   std::string help;
   std::vector<std::string> flags;
   CommandFn run = nullptr;
+  // Set for a subcommand built as its own executable beside `reflo` (refine,
+  // so that the vehicle's binary carries no Ceres): main() execs it with the
+  // unchanged arguments instead of parsing them.
+  std::string executable;
 };
 
 std::vector<Command>& Registry();
 
 struct CommandRegistrar {
   CommandRegistrar(const char* name, const char* help, std::vector<std::string> flags, CommandFn run) {
-    Registry().push_back(Command{name, help, std::move(flags), run});
+    Registry().push_back(Command{name, help, std::move(flags), run, {}});
+  }
+};
+
+// Registers a subcommand that lives in `executable`, beside this one.
+struct ExternalCommandRegistrar {
+  ExternalCommandRegistrar(const char* name, const char* help, const char* executable) {
+    Registry().push_back(Command{name, help, {}, nullptr, executable});
   }
 };
 

@@ -21,6 +21,9 @@ DEFINE_string(map_out, "", "refined map to write (.yaml or legacy .txt)");
 DEFINE_string(mount_out, "", "refined mount YAML to write");
 DEFINE_string(report, "", "HTML report to write");
 
+// Ground truth (evaluate; refine compares the SVD pose against it).
+DEFINE_string(truth, "", "ground-truth pose CSV (same stamps)");
+
 // Misc.
 DEFINE_int32(seed, 1, "random seed");
 DEFINE_bool(json, false, "print machine-readable JSON instead of a table");

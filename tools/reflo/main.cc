@@ -12,6 +12,7 @@
 #include <glog/logging.h>
 
 #include "command.h"
+#include "subprocess.h"
 
 namespace {
 
@@ -61,6 +62,8 @@ int main(int argc, char** argv) {
     PrintUsage();
     return 2;
   }
+
+  if (!command->executable.empty()) return reflo::cli::ExecSibling(command->executable, argc, argv);
 
   FLAGS_logtostderr = true;
   for (int i = 2; i < argc; ++i) {

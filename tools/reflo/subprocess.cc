@@ -7,6 +7,8 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
+#include <cstring>
 
 #include "command.h"
 
@@ -72,6 +74,23 @@ SubprocessResult RunSelf(const std::vector<std::string>& args) {
   }
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return result;
+}
+
+int ExecSibling(const std::string& executable, int argc, char** argv) {
+  char self[4096];
+  const ssize_t n = readlink("/proc/self/exe", self, sizeof(self) - 1);
+  std::string path = executable;
+  if (n > 0) {
+    const std::string exe(self, static_cast<size_t>(n));
+    path = exe.substr(0, exe.rfind('/') + 1) + executable;
+  }
+  std::vector<char*> args(argv, argv + argc);
+  args.push_back(nullptr);
+  execv(path.c_str(), args.data());
+  const std::string command = argc > 1 ? argv[1] : "?";
+  std::fprintf(stderr, "reflo %s: cannot run %s (%s); it is built and installed beside reflo\n", command.c_str(),
+               path.c_str(), std::strerror(errno));
+  return 1;
 }
 
 bool HasCommand(const std::string& name) {

@@ -18,6 +18,10 @@ struct SubprocessResult {
 // Runs /proc/self/exe with args (args[0] is the subcommand).
 SubprocessResult RunSelf(const std::vector<std::string>& args);
 
+// Replaces this process with `executable` from the folder of this one, with
+// the same arguments. Returns (exit status 1, after a message) only when that fails.
+int ExecSibling(const std::string& executable, int argc, char** argv);
+
 // True when this build of reflo has the subcommand.
 bool HasCommand(const std::string& name);
 
