@@ -2,6 +2,7 @@
 // field; parsing, error messages and the dump all walk that table.
 #include "reflo/config/config.h"
 
+#include "reflo/common/format.h"
 #include "reflo/config/localizer_config.h"
 
 #include <cmath>
@@ -27,15 +28,7 @@ struct Field {
   std::function<std::string()> get;
 };
 
-// The shortest text that reads back to exactly v (0.1, not 0.10000000000000001).
-std::string FormatDouble(double v) {
-  char buf[64];
-  for (int precision = 6; precision <= 17; ++precision) {
-    std::snprintf(buf, sizeof(buf), "%.*g", precision, v);
-    if (std::strtod(buf, nullptr) == v) break;
-  }
-  return buf;
-}
+std::string FormatDouble(double v) { return FormatShortest(v); }
 
 std::string ParseDouble(const std::string& text, double* out) {
   try {

@@ -103,15 +103,6 @@ std::string_view Trim(std::string_view s) {
 
 bool IsBlank(std::string_view line) { return Trim(line).empty(); }
 
-std::string FormatShortest(double value) {
-  char buffer[40];
-  for (int precision = 6; precision <= 17; ++precision) {
-    std::snprintf(buffer, sizeof(buffer), "%.*g", precision, value);
-    if (std::strtod(buffer, nullptr) == value) break;
-  }
-  return buffer;
-}
-
 Status CheckInputFile(const std::string& path) {
   if (path.empty()) return Status::InvalidInput("empty file name");
   struct stat st;

@@ -10,6 +10,7 @@
 #include <string_view>
 #include <vector>
 
+#include "reflo/common/format.h"
 #include "reflo/common/status.h"
 
 namespace reflo::io_internal {
@@ -34,7 +35,7 @@ std::string_view Trim(std::string_view s);
 bool IsBlank(std::string_view line);
 
 // Shortest "%.*g" text that reads back as exactly `value`.
-std::string FormatShortest(double value);
+using ::reflo::FormatShortest;
 
 // Checks that `path` names a readable, non-empty regular file:
 // kNotFound when it does not exist, kInvalidInput for a directory or an

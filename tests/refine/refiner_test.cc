@@ -28,6 +28,16 @@ RefineResult RunOrDie(const Synthetic& s, const Pose2& nominal_mount, const std:
   return result.ok() ? std::move(result.value()) : RefineResult{};
 }
 
+// The map displaced by 30 mm except reflectors 1 and 2, surveyed at their
+// true positions (pass them as --fixed to fix the gauge).
+Synthetic DisplacedWithTwoSurveyed(SyntheticParams& p) {
+  p.displacement = 0.03;
+  Synthetic s = MakeSynthetic(p);
+  s.nominal_map.reflectors[0].position = s.true_map.reflectors[0].position;
+  s.nominal_map.reflectors[1].position = s.true_map.reflectors[1].position;
+  return s;
+}
+
 TEST(RefinerTest, PerfectMapStaysInPlace) {
   SyntheticParams p;
   const Synthetic s = MakeSynthetic(p);
@@ -46,11 +56,7 @@ TEST(RefinerTest, PerfectMapStaysInPlace) {
 
 TEST(RefinerTest, DisplacedMapIsRecoveredWithFixedReflectors) {
   SyntheticParams p;
-  p.displacement = 0.03;
-  Synthetic s = MakeSynthetic(p);
-  // Two surveyed reflectors at their true positions fix the gauge.
-  s.nominal_map.reflectors[0].position = s.true_map.reflectors[0].position;
-  s.nominal_map.reflectors[1].position = s.true_map.reflectors[1].position;
+  const Synthetic s = DisplacedWithTwoSurveyed(p);
   const double before = MapRms(s.nominal_map, s.true_map);
   const RefineResult r = RunOrDie(s, p.nominal_mount, {1, 2});
   const double after = MapRms(r.map, s.true_map);
@@ -89,10 +95,7 @@ TEST(RefinerTest, MountWithTurnsAndOdometryIsRecovered) {
 // to convergence, reach the same map and mount.
 TEST(RefinerTest, SparseLibraryAndRoundCapGiveTheSameEstimate) {
   SyntheticParams p;
-  p.displacement = 0.03;
-  Synthetic s = MakeSynthetic(p);
-  s.nominal_map.reflectors[0].position = s.true_map.reflectors[0].position;
-  s.nominal_map.reflectors[1].position = s.true_map.reflectors[1].position;
+  const Synthetic s = DisplacedWithTwoSurveyed(p);
   RefineOptions reference;
   reference.sparse_library = SparseLibrary::kEigenSparse;
   reference.max_intermediate_iterations = 0;  // every round converges
