@@ -104,14 +104,16 @@ class RunSinks : public live::PipelineSinks {
       n = input_.PollAndApply(can, stamp, localizer);
     }
     // Logged outside the lock; only the first of each, a controller may send them often.
+    if (n.set_pose + n.reinitialize + n.held == 0) return;
+    char when[64];
+    std::snprintf(when, sizeof(when), "scanner time %.3f s", stamp);
     if (n.set_pose > 0 && !logged_set_pose_) {
       logged_set_pose_ = true;
-      LOG(INFO) << "run: CAN set-pose applied (scanner time " << stamp << " s); later ones are counted";
+      LOG(INFO) << "run: CAN set-pose applied (" << when << "); later ones are counted";
     }
     if (n.reinitialize > 0 && !logged_reinit_) {
       logged_reinit_ = true;
-      LOG(INFO) << "run: CAN re-initialization request applied (scanner time " << stamp
-                << " s); later ones are counted";
+      LOG(INFO) << "run: CAN re-initialization request applied (" << when << "); later ones are counted";
     }
     if (n.held > 0 && !logged_held_) {
       logged_held_ = true;
