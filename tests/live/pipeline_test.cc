@@ -27,11 +27,18 @@ namespace {
 using testing::SyntheticScan;
 using testing::WaitFor;
 
-// Localizer stand-in: fixed pose, optional delay per scan.
+// Localizer stand-in: fixed pose, optional delay per scan. With permits set
+// (>= 0), each Process() waits for one permit, so a test decides when the
+// localizer is busy instead of racing a sleep against the scheduler.
 class ScriptedLocalizer : public Localizer {
  public:
   explicit ScriptedLocalizer(double delay_s = 0.0) : delay_s_(delay_s) {}
   const LocalizationResult& Process(const Scan& scan) override {
+    ++entered_;
+    for (int p = permits_.load(); p >= 0; p = permits_.load()) {
+      if (p > 0 && permits_.compare_exchange_weak(p, p - 1)) break;
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
     if (delay_s_ > 0) std::this_thread::sleep_for(std::chrono::duration<double>(delay_s_));
     result_.stamp = scan.EndTime();
     result_.T_map_vehicle = Pose2(1.0 + processed_ * 0.01, 2.0, 0.1);
@@ -49,6 +56,8 @@ class ScriptedLocalizer : public Localizer {
   }
   void RequestReinitialization() override {}
   std::atomic<int> processed_{0}, set_pose_calls_{0};
+  std::atomic<int> entered_{0};   // Process() calls begun
+  std::atomic<int> permits_{-1};  // -1: no gate
   Pose2 set_pose_;
   double set_pose_stamp_ = 0;
 
@@ -94,33 +103,43 @@ AssembledScan Delivered(int j, uint32_t flags = 0) {
 }
 
 TEST(LivePipelineTest, EveryScanIsLoggedInOrderAndTheNewestWinsUnderOverload) {
-  ScriptedLocalizer localizer(0.02);  // 20 ms per scan
+  // Five bursts of 8 scans, each arriving while the localizer is busy with the
+  // burst's first: 6 are dropped, the newest (8th) is processed next.
+  ScriptedLocalizer localizer;
+  localizer.permits_ = 0;
   RecordingSinks sinks;
   LivePipeline p(PipelineOptions{}, &localizer, &sinks);
   p.Start();
-  for (int j = 0; j < 40; ++j) {
-    p.Submit(Delivered(j));
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));  // 10x faster than the localizer
+  constexpr int kBursts = 5, kPerBurst = 8;
+  for (int b = 0; b < kBursts; ++b) {
+    p.Submit(Delivered(b * kPerBurst));
+    ASSERT_TRUE(WaitFor([&] { return localizer.entered_ == 2 * b + 1; }, 5.0));  // busy with it
+    for (int j = 1; j < kPerBurst; ++j) p.Submit(Delivered(b * kPerBurst + j));
+    localizer.permits_ += 1;  // finish the first; the newest is taken next
+    ASSERT_TRUE(WaitFor([&] { return localizer.entered_ == 2 * b + 2; }, 5.0));
+    localizer.permits_ += 1;
+    ASSERT_TRUE(WaitFor([&] { return localizer.processed_ == 2 * b + 2; }, 5.0));
   }
   ASSERT_TRUE(WaitFor([&] { return p.counters().processed + p.counters().dropped_overload == 40; }, 5.0));
   p.Stop();
   const PipelineCounters c = p.counters();
   EXPECT_EQ(c.delivered, 40u);
-  EXPECT_GT(c.dropped_overload, 20u);  // ~9 of 10 scans arrive while the localizer is busy
-  EXPECT_EQ(c.processed + c.dropped_overload, 40u);
+  EXPECT_EQ(c.processed, 10u);
+  EXPECT_EQ(c.dropped_overload, 30u);
   // The last scan submitted is always processed: the newest wins.
   std::lock_guard<std::mutex> l(sinks.mu);
   ASSERT_FALSE(sinks.rows.empty());
   EXPECT_EQ(sinks.rows.back().fate, ScanFate::kProcessed);
   EXPECT_NEAR(sinks.rows.back().stamp, SyntheticScan(39).EndTime(), 1e-9);
   // A row per delivered scan (the drop list keeps up to 16 between two
-  // localizer runs, far more than the ~10 that arrive in 20 ms), in order.
+  // localizer runs, more than the 6 of a burst), in order.
   EXPECT_EQ(sinks.rows.size(), 40u);
   for (size_t i = 1; i < sinks.rows.size(); ++i) EXPECT_GT(sinks.rows[i].stamp, sinks.rows[i - 1].stamp);
-  for (const auto& r : sinks.rows) {
-    if (r.fate == ScanFate::kDroppedOverload) {
-      EXPECT_EQ(r.status, NavStatus::kMismatch);
-    }
+  for (size_t i = 0; i < sinks.rows.size(); ++i) {
+    const bool newest_or_first = i % kPerBurst == 0 || i % kPerBurst == kPerBurst - 1;
+    EXPECT_EQ(sinks.rows[i].fate, newest_or_first ? ScanFate::kProcessed : ScanFate::kDroppedOverload) << i;
+    // Dropped after a processed scan: the prediction, status 4.
+    if (!newest_or_first) EXPECT_EQ(sinks.rows[i].status, NavStatus::kMismatch) << i;
   }
 }
 
