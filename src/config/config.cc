@@ -2,8 +2,7 @@
 // field; parsing, error messages and the dump all walk that table.
 #include "reflo/config/config.h"
 
-#include "reflo/common/format.h"
-#include "reflo/config/localizer_config.h"
+#include <yaml-cpp/yaml.h>
 
 #include <cmath>
 #include <cstdio>
@@ -14,7 +13,8 @@
 #include <sstream>
 #include <vector>
 
-#include <yaml-cpp/yaml.h>
+#include "reflo/common/format.h"
+#include "reflo/config/localizer_config.h"
 
 namespace reflo {
 namespace {
@@ -62,7 +62,8 @@ std::string ParseInteger(const std::string& text, long lo, long hi, long* out) {
   try {
     size_t used = 0;
     const long v = std::stol(hex ? text.substr(2) : text, &used, hex ? 16 : 10);
-    if (used != text.size() - (hex ? 2 : 0) || v < lo || v > hi) return "expected an integer, got '" + text + "'";
+    if (used != text.size() - (hex ? 2 : 0) || v < lo || v > hi)
+      return "expected an integer, got '" + text + "'";
     *out = v;
     return "";
   } catch (...) {
@@ -176,8 +177,9 @@ void LocalizerFields(LocalizerOptions* o, std::vector<Field>* fields) {
       D("extraction", "max_range", &e.max_range),
       D("extraction", "min_intensity", &e.min_intensity),
       D("extraction", "reflector_radius", &e.reflector_radius),
-      EnumField<CentreMethod>("extraction", "centre_method", &e.centre_method,
-                              {{"gaussian", CentreMethod::kGaussian}, {"circle_fit", CentreMethod::kCircleFit}}),
+      EnumField<CentreMethod>(
+          "extraction", "centre_method", &e.centre_method,
+          {{"gaussian", CentreMethod::kGaussian}, {"circle_fit", CentreMethod::kCircleFit}}),
       I("extraction", "circle_iterations", &e.circle_iterations),
       D("extraction", "range_sigma", &e.range_sigma),
       D("extraction", "range_gate_sigmas", &e.range_gate_sigmas),
@@ -207,9 +209,9 @@ void LocalizerFields(LocalizerOptions* o, std::vector<Field>* fields) {
       D("init", "max_pair_distance", &in.max_pair_distance),
       D("init", "max_tentative_rms", &in.max_tentative_rms),
 
-      EnumField<PredictionSource>("motion", "prediction", &mo.prediction,
-                                  {{"pose_history", PredictionSource::kPoseHistory},
-                                   {"odometry", PredictionSource::kOdometry}}),
+      EnumField<PredictionSource>(
+          "motion", "prediction", &mo.prediction,
+          {{"pose_history", PredictionSource::kPoseHistory}, {"odometry", PredictionSource::kOdometry}}),
       EnumField<DeskewMode>("motion", "deskew", &mo.deskew,
                             {{"off", DeskewMode::kOff}, {"per_beam", DeskewMode::kPerBeam}}),
       I("motion", "history", &mo.history),
@@ -238,8 +240,9 @@ void LocalizerFields(LocalizerOptions* o, std::vector<Field>* fields) {
       D("matching", "outlier_residual", &ma.outlier_residual),
       I("matching", "max_outliers", &ma.max_outliers),
 
-      EnumField<SolveMethod>("solve", "method", &o->solve.method,
-                             {{"svd", SolveMethod::kSvd}, {"svd_gauss_newton", SolveMethod::kSvdGaussNewton}}),
+      EnumField<SolveMethod>(
+          "solve", "method", &o->solve.method,
+          {{"svd", SolveMethod::kSvd}, {"svd_gauss_newton", SolveMethod::kSvdGaussNewton}}),
 
       I("refinement", "max_iterations", &gn.max_iterations),
       D("refinement", "sigma_range", &gn.sigma_range),
@@ -324,9 +327,9 @@ void RefineFields(refine::RefineOptions* r, refine::FrontEndOptions* k, std::vec
       D("refine", "max_mount_sigma_yaw", &r->max_mount_sigma_yaw),
       I("refine", "min_observations", &r->min_observations),
       D("refine", "max_reflector_sigma", &r->max_reflector_sigma),
-      EnumField<refine::NewReflectorPolicy>("refine", "new_reflectors", &r->new_reflectors,
-                                            {{"report", refine::NewReflectorPolicy::kReport},
-                                             {"add", refine::NewReflectorPolicy::kAdd}}),
+      EnumField<refine::NewReflectorPolicy>(
+          "refine", "new_reflectors", &r->new_reflectors,
+          {{"report", refine::NewReflectorPolicy::kReport}, {"add", refine::NewReflectorPolicy::kAdd}}),
       D("refine", "new_reflector_min_distance", &r->new_reflector_min_distance),
       D("refine", "new_reflector_cluster_radius", &r->new_reflector_cluster_radius),
       I("refine", "new_reflector_min_detections", &r->new_reflector_min_detections),
@@ -414,7 +417,8 @@ StatusOr<Config> ParseConfig(const std::string& yaml, const std::string& source,
   }
   std::map<std::string, long> line_of;  // "section.key" -> line, for Validate() messages
   if (!root.IsNull()) {
-    if (!root.IsMap()) return Error(source, root.Mark(), "expected a mapping of sections (extraction, init, ...)");
+    if (!root.IsMap())
+      return Error(source, root.Mark(), "expected a mapping of sections (extraction, init, ...)");
     std::vector<Field> fields = Fields(&config);
     try {
       for (const auto& section : root) {
@@ -436,7 +440,8 @@ StatusOr<Config> ParseConfig(const std::string& yaml, const std::string& source,
           }
           if (!field) return Error(source, kv.first.Mark(), "unknown key '" + name + "." + key + "'");
           const std::string message = field->set(kv.second);
-          if (!message.empty()) return Error(source, kv.second.Mark(), "key '" + name + "." + key + "': " + message);
+          if (!message.empty())
+            return Error(source, kv.second.Mark(), "key '" + name + "." + key + "': " + message);
           line_of[name + "." + key] = kv.first.Mark().line + 1;
         }
       }
@@ -460,7 +465,8 @@ StatusOr<Config> ParseConfig(const std::string& yaml, const std::string& source,
         if (s.message().find(name) != std::string::npos && key.size() > best.size()) best = key;
       }
     }
-    if (!best.empty()) return Status::InvalidInput(Where(source, line_of[best]) + ": key '" + best + "': " + what);
+    if (!best.empty())
+      return Status::InvalidInput(Where(source, line_of[best]) + ": key '" + best + "': " + what);
     return Status::InvalidInput(source + ": " + what);
   }
   return config;

@@ -1,9 +1,9 @@
 // The whole config file: the CAN and refine sections beside the localizer's.
 #include "reflo/config/config.h"
 
-#include <string>
-
 #include <gtest/gtest.h>
+
+#include <string>
 
 #include "reflo/config/localizer_config.h"
 
@@ -86,8 +86,9 @@ TEST(ConfigTest, MalformedCanAndRefineInputNamesFileLineAndKey) {
   ExpectError("can_extensions: {quality_id: 0x}\n", "expected an 11-bit CAN ID");
   ExpectError("can_extensions: {quality_id: 0x25G}\n", "expected an 11-bit CAN ID");
   ExpectError("can_extensions: {quality_id: -1}\n", "expected an 11-bit CAN ID");
-  ExpectError("can_extensions:\n  quality: true\n  quality_id: 0x800\n",
-              "bad.yaml:3: key 'can_extensions.quality_id': expected an 11-bit CAN ID (0..0x7FF), got '0x800'");
+  ExpectError(
+      "can_extensions:\n  quality: true\n  quality_id: 0x800\n",
+      "bad.yaml:3: key 'can_extensions.quality_id': expected an 11-bit CAN ID (0..0x7FF), got '0x800'");
   ExpectError("can_extensions: {quality_id: [1]}\n", "expected a single value");
   // Validate(): a SORLA ID, a clash, a device ID of 0; the message points at
   // the key's line where it can, else names the section.
