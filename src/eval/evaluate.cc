@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <vector>
+
+#include <Eigen/Geometry>
 
 namespace reflo {
 
@@ -103,6 +106,7 @@ MapErrorStats CompareMaps(const ReflectorMap& estimate, const ReflectorMap& trut
   for (const Reflector& r : truth.reflectors) truth_by_id[r.id] = r.position;
   std::map<int, bool> seen;
   double sum = 0.0, sum_sq = 0.0;
+  std::vector<Eigen::Vector2d> est, tru;  // matched pairs, for the aligned RMS
   for (const Reflector& r : estimate.reflectors) {
     const auto it = truth_by_id.find(r.id);
     if (it == truth_by_id.end()) {
@@ -110,6 +114,8 @@ MapErrorStats CompareMaps(const ReflectorMap& estimate, const ReflectorMap& trut
       continue;
     }
     seen[r.id] = true;
+    est.push_back(r.position);
+    tru.push_back(it->second);
     const double e = (r.position - it->second).norm();
     sum += e;
     sum_sq += e * e;
@@ -126,6 +132,27 @@ MapErrorStats CompareMaps(const ReflectorMap& estimate, const ReflectorMap& trut
   if (st.matched > 0) {
     st.mean = sum / st.matched;
     st.rms = std::sqrt(sum_sq / st.matched);
+  }
+  if (st.matched >= 2) {
+    // 2D Procrustes: the rotation that best maps the centred estimate onto the
+    // centred truth, then the centroids' offset.
+    Eigen::Vector2d ce = Eigen::Vector2d::Zero(), ct = Eigen::Vector2d::Zero();
+    for (size_t i = 0; i < est.size(); ++i) {
+      ce += est[i];
+      ct += tru[i];
+    }
+    ce /= static_cast<double>(est.size());
+    ct /= static_cast<double>(tru.size());
+    double dot = 0.0, cross = 0.0;
+    for (size_t i = 0; i < est.size(); ++i) {
+      const Eigen::Vector2d a = est[i] - ce, b = tru[i] - ct;
+      dot += a.dot(b);
+      cross += a.x() * b.y() - a.y() * b.x();
+    }
+    const Eigen::Rotation2Dd R(std::atan2(cross, dot));
+    double aligned_sq = 0.0;
+    for (size_t i = 0; i < est.size(); ++i) aligned_sq += (R * (est[i] - ce) + ct - tru[i]).squaredNorm();
+    st.rms_aligned = std::sqrt(aligned_sq / static_cast<double>(est.size()));
   }
   return st;
 }

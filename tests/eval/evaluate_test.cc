@@ -142,6 +142,26 @@ TEST(CompareMaps, ByIdWithMissingAndExtra) {
   EXPECT_TRUE(same.missing_in_estimate.empty());
 }
 
+TEST(CompareMaps, AlignedRmsRemovesOnlyARigidMotion) {
+  const ReflectorMap truth = MakeMap({{1, {0, 0}}, {2, {10, 0}}, {3, {0, 10}}, {4, {5, 5}}});
+  // The whole map rotated by 0.01 rad and shifted by (0.02, -0.03): a frame
+  // error only, so the shape error is zero while the plain RMS is not.
+  const Pose2 T(0.02, -0.03, 0.01);
+  ReflectorMap moved = truth;
+  for (Reflector& r : moved.reflectors) r.position = T * r.position;
+  const MapErrorStats rigid = CompareMaps(moved, truth);
+  EXPECT_GT(rigid.rms, 0.03);
+  EXPECT_NEAR(rigid.rms_aligned, 0.0, 1e-12);
+  // One reflector 20 mm off on top of the rigid motion: a real shape error.
+  // The best fit absorbs part of it; 8.594 mm remains (worked out with numpy
+  // for these four points), below the offset's own RMS of 10 mm.
+  moved.reflectors[3].position += Eigen::Vector2d(0.02, 0.0);
+  const MapErrorStats bent = CompareMaps(moved, truth);
+  EXPECT_NEAR(bent.rms_aligned, 0.008594, 2e-6);
+  // Fewer than two matches: no alignment.
+  EXPECT_EQ(CompareMaps(MakeMap({{1, {1, 1}}}), truth).rms_aligned, 0.0);
+}
+
 TEST(CompareMounts, SignedErrorsWrappedYawAndSigmas) {
   Mount truth, estimate;
   truth.T_vehicle_lidar = Pose2(0.5, 0.0, kPi - 0.001);

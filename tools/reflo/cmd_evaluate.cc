@@ -108,6 +108,7 @@ void PrintJson(const Report& r) {
     add("map_rms_mm", Num(m ? 1e3 * r.map.rms : none));
     add("map_mean_mm", Num(m ? 1e3 * r.map.mean : none));
     add("map_max_mm", Num(m ? 1e3 * r.map.max : none));
+    add("map_rms_aligned_mm", Num(r.map.matched >= 2 ? 1e3 * r.map.rms_aligned : none));
     add("map_worst_id", m ? std::to_string(r.map.worst_id) : "null");
     add("map_missing_ids", IdList(r.map.missing_in_estimate));
     add("map_extra_ids", IdList(r.map.extra_in_estimate));
@@ -158,6 +159,10 @@ void PrintTable(const Report& r) {
     if (r.map.matched > 0) {
       std::printf("  reflectors compared          %8d   RMS %.3f mm, mean %.3f mm, max %.3f mm (id %d)\n",
                   r.map.matched, 1e3 * r.map.rms, 1e3 * r.map.mean, 1e3 * r.map.max, r.map.worst_id);
+      if (r.map.matched >= 2) {
+        std::printf("  after the best rigid alignment          RMS %.3f mm (the map's shape, whatever its frame)\n",
+                    1e3 * r.map.rms_aligned);
+      }
     } else {
       std::printf("  no reflector id is in both maps\n");
     }

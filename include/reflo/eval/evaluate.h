@@ -58,6 +58,12 @@ struct MapErrorStats {
   double mean = 0.0;                     // m
   double max = 0.0;                      // m
   int worst_id = 0;                      // id of the largest error (0 when none matched)
+  // RMS after the rigid motion (rotation + translation) that best aligns the
+  // estimate with the truth: the error of the map's shape, whatever its frame.
+  // A refinement without surveyed reflectors fixes the frame only to the
+  // drawing's mean, so this is the measure of what it can determine. 0 when
+  // fewer than 2 ids match.
+  double rms_aligned = 0.0;              // m
   std::vector<int> missing_in_estimate;  // truth ids the estimate lacks
   std::vector<int> extra_in_estimate;    // estimate ids the truth lacks
 };
