@@ -59,6 +59,10 @@ Field D(const std::string& s, const std::string& k, double* p) {
 // Decimal, or hex with 0x (CAN IDs); within [lo, hi].
 std::string ParseInteger(const std::string& text, long lo, long hi, long* out) {
   const bool hex = text.size() > 2 && text[0] == '0' && (text[1] == 'x' || text[1] == 'X');
+  // std::stol would take a second prefix ("0x0x5") or a sign after it.
+  if (hex && text.find_first_not_of("0123456789abcdefABCDEF", 2) != std::string::npos) {
+    return "expected an integer, got '" + text + "'";
+  }
   try {
     size_t used = 0;
     const long v = std::stol(hex ? text.substr(2) : text, &used, hex ? 16 : 10);

@@ -86,6 +86,8 @@ TEST(ConfigTest, MalformedCanAndRefineInputNamesFileLineAndKey) {
   ExpectError("can_extensions: {quality_id: 0x}\n", "expected an 11-bit CAN ID");
   ExpectError("can_extensions: {quality_id: 0x25G}\n", "expected an 11-bit CAN ID");
   ExpectError("can_extensions: {quality_id: -1}\n", "expected an 11-bit CAN ID");
+  ExpectError("can_extensions: {quality_id: 0x0x5}\n", "expected an 11-bit CAN ID");
+  ExpectError("can_extensions: {quality_id: 0x-5}\n", "expected an 11-bit CAN ID");
   ExpectError(
       "can_extensions:\n  quality: true\n  quality_id: 0x800\n",
       "bad.yaml:3: key 'can_extensions.quality_id': expected an 11-bit CAN ID (0..0x7FF), got '0x800'");
