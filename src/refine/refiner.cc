@@ -318,8 +318,9 @@ StatusOr<RefineResult> Refine(const RefineData& data, const ReflectorMap& nomina
     BuiltProblem built = internal::BuildProblem(data, options, spec, &st);
     summary.observations = built.observations;
     if (built.observations == 0) return Status::InvalidInput("no associated observations are left to refine");
-    const int cap = options.max_intermediate_iterations > 0 ? options.max_intermediate_iterations
-                                                            : options.max_iterations;
+    const int cap = options.max_intermediate_iterations > 0
+                        ? std::min(options.max_intermediate_iterations, options.max_iterations)
+                        : options.max_iterations;
     Status s = Solve(built.problem.get(), options, cap, "round " + std::to_string(round + 1), progress, &summary);
     if (!s.ok()) return s;
     if (round == 0 && options.noise_scaling == NoiseScaling::kFromResiduals) RescaleNoise(data, &st);
