@@ -15,6 +15,7 @@
 #include "reflo/can/input_applier.h"
 #include "reflo/can/socketcan_sink.h"
 #include "reflo/core/localizer.h"
+#include "socketpair_bus.h"
 
 namespace {
 std::atomic<long> g_allocations{0};
@@ -50,27 +51,11 @@ TEST(InputAllocationTest, CounterSeesAllocations) {
 }
 
 TEST(InputAllocationTest, PollAndApplyIsAllocationFree) {
-  int fds[2];
-  ASSERT_EQ(socketpair(AF_UNIX, SOCK_SEQPACKET, 0, fds), 0);
-  SocketCanOptions so;
-  so.iface = "test0";
-  std::vector<std::unique_ptr<CanSink>> sinks;
-  sinks.push_back(SocketCanSink::FromDescriptor(fds[0], so, nullptr, nullptr));
-  CanOutputOptions o;
-  o.input.enabled = true;
-  o.socketcan_iface = "test0";
-  auto out = CanOutput::CreateWithSinks(o, std::move(sinks));
-  ASSERT_TRUE(out.ok()) << out.status().message();
+  testing::SocketpairBus bus;
+  ASSERT_TRUE(bus.Open());
   InputApplier applier;
   CountingLocalizer localizer;
-  auto write = [&](const CanFrame& f) {
-    struct can_frame cf;
-    std::memset(&cf, 0, sizeof(cf));
-    cf.can_id = f.id;
-    cf.can_dlc = f.dlc;
-    std::memcpy(cf.data, f.data.data(), f.dlc);
-    return send(fds[1], &cf, sizeof(cf), MSG_DONTWAIT) == static_cast<ssize_t>(sizeof(cf));
-  };
+  auto write = [&](const CanFrame& f) { return bus.Write(f); };
   bool clamped = false;
   long allocations = 0;
   for (int scan = 0; scan < 200; ++scan) {
@@ -88,7 +73,7 @@ TEST(InputAllocationTest, PollAndApplyIsAllocationFree) {
     // Before the first "scan" the clock is unknown: the held path too.
     const double stamp = scan < 10 ? std::nan("") : 100.0 + 0.05 * scan;
     const long before = g_allocations.load();
-    applier.PollAndApply(out->get(), stamp, &localizer);
+    applier.PollAndApply(bus.output(), stamp, &localizer);
     allocations += g_allocations.load() - before;
   }
   EXPECT_EQ(allocations, 0);
@@ -96,7 +81,6 @@ TEST(InputAllocationTest, PollAndApplyIsAllocationFree) {
   // Scan 7's set pose was held and superseded by scan 9's re-init (applied at scan 10).
   EXPECT_EQ(localizer.set_pose, 3);
   EXPECT_EQ(localizer.reinit, 4);
-  close(fds[1]);
 }
 
 }  // namespace

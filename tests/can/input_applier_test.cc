@@ -18,6 +18,7 @@
 #include "reflo/can/can_output.h"
 #include "reflo/can/socketcan_sink.h"
 #include "reflo/core/localizer.h"
+#include "socketpair_bus.h"
 
 namespace reflo::can {
 namespace {
@@ -43,47 +44,15 @@ class RecordingLocalizer : public Localizer {
   LocalizationResult result_;
 };
 
-// A CanOutput whose SocketCAN sink is one end of a socketpair; the test writes
-// frames into the other end.
+// Frames go in through a socketpair standing in for the CAN socket.
 class InputApplierTest : public ::testing::Test {
  protected:
-  void Open(bool input_enabled) {
-    ASSERT_EQ(socketpair(AF_UNIX, SOCK_SEQPACKET, 0, fds_), 0) << std::strerror(errno);
-    // Room for the flood test's frames on the writing side (each message costs far more than 16 bytes).
-    const int size = 4 << 20;
-    setsockopt(fds_[1], SOL_SOCKET, SO_SNDBUF, &size, sizeof(size));
-    setsockopt(fds_[0], SOL_SOCKET, SO_RCVBUF, &size, sizeof(size));
-    SocketCanOptions so;
-    so.iface = "test0";
-    std::vector<std::unique_ptr<CanSink>> sinks;
-    auto sink = SocketCanSink::FromDescriptor(fds_[0], so, nullptr, nullptr);
-    sink_fd_ = sink->fd();
-    sinks.push_back(std::move(sink));
-    CanOutputOptions o;
-    o.input.enabled = input_enabled;
-    o.socketcan_iface = "test0";
-    auto out = CanOutput::CreateWithSinks(o, std::move(sinks));
-    ASSERT_TRUE(out.ok()) << out.status().message();
-    out_ = std::move(out).value();
-  }
-  void TearDown() override {
-    out_.reset();  // closes fds_[0]
-    if (fds_[1] >= 0) close(fds_[1]);
-  }
-  // Writes raw can_id (flags included) and payload as the kernel would deliver it.
-  bool WriteRaw(canid_t can_id, const uint8_t* data, int dlc) {
-    struct can_frame cf;
-    std::memset(&cf, 0, sizeof(cf));
-    cf.can_id = can_id;
-    cf.can_dlc = static_cast<uint8_t>(dlc);
-    std::memcpy(cf.data, data, static_cast<size_t>(dlc));
-    return send(fds_[1], &cf, sizeof(cf), MSG_DONTWAIT) == static_cast<ssize_t>(sizeof(cf));
-  }
-  bool Write(const CanFrame& f) { return WriteRaw(f.id, f.data.data(), f.dlc); }
+  // 4 MB buffers: room for the flood test's frames (each message costs far more than 16 bytes).
+  void Open(bool input_enabled) { ASSERT_TRUE(bus_.Open(input_enabled, 4 << 20)); }
+  bool WriteRaw(canid_t can_id, const uint8_t* data, int dlc) { return bus_.WriteRaw(can_id, data, dlc); }
+  bool Write(const CanFrame& f) { return bus_.Write(f); }
 
-  int fds_[2] = {-1, -1};
-  int sink_fd_ = -1;
-  std::unique_ptr<CanOutput> out_;
+  testing::SocketpairBus bus_;
   RecordingLocalizer localizer_;
   InputApplier applier_;
 };
@@ -97,7 +66,7 @@ TEST_F(InputApplierTest, EachKindReachesTheLocalizerInArrivalOrderWithTheGivenSt
   ASSERT_TRUE(Write(EncodeOdometryFrame(0x25A, -0.25, -0.02, &clamped)));
   ASSERT_FALSE(clamped);
 
-  const InputApplyCounts n = applier_.PollAndApply(out_.get(), 1234.5, &localizer_);
+  const InputApplyCounts n = applier_.PollAndApply(bus_.output(), 1234.5, &localizer_);
   EXPECT_EQ(n.reinitialize, 1u);
   EXPECT_EQ(n.set_pose, 1u);
   EXPECT_EQ(n.odometry, 2u);
@@ -117,10 +86,10 @@ TEST_F(InputApplierTest, EachKindReachesTheLocalizerInArrivalOrderWithTheGivenSt
   EXPECT_NEAR(localizer_.calls[2].omega, 0.1, 1e-6);
   EXPECT_NEAR(localizer_.calls[3].v, -0.25, 1e-6);
   EXPECT_DOUBLE_EQ(localizer_.calls[3].stamp, 1234.5);
-  EXPECT_EQ(out_->input_counters().accepted, 4u);
+  EXPECT_EQ(bus_.output()->input_counters().accepted, 4u);
 
   // Nothing waiting: nothing applied, totals kept.
-  EXPECT_EQ(applier_.PollAndApply(out_.get(), 1234.6, &localizer_).applied(), 0u);
+  EXPECT_EQ(applier_.PollAndApply(bus_.output(), 1234.6, &localizer_).applied(), 0u);
   EXPECT_EQ(localizer_.calls.size(), 4u);
   EXPECT_EQ(applier_.totals().applied(), 4u);
   EXPECT_EQ(applier_.totals().odometry, 2u);
@@ -144,16 +113,16 @@ TEST_F(InputApplierTest, BadFramesAreIgnoredAndCounted) {
   ASSERT_TRUE(Write(EncodeOdometryFrame(0x25A, 10.5, 0.0, &clamped)));   // > max_speed 10 m/s
   ASSERT_TRUE(Write(EncodeOdometryFrame(0x25A, 0.0, -10.5, &clamped)));  // > max_yaw_rate 10 rad/s
   const uint8_t short_payload[2] = {1, 2};
-  ASSERT_EQ(send(fds_[1], short_payload, sizeof(short_payload), 0), 2);  // not a can_frame at all
+  ASSERT_EQ(send(bus_.peer_fd(), short_payload, sizeof(short_payload), 0), 2);  // not a can_frame at all
   // ...and a good frame after them still gets through.
   ASSERT_TRUE(Write(EncodeOdometryFrame(0x25A, 1.0, 0.0, &clamped)));
 
-  const InputApplyCounts n = applier_.PollAndApply(out_.get(), 7.0, &localizer_);
+  const InputApplyCounts n = applier_.PollAndApply(bus_.output(), 7.0, &localizer_);
   EXPECT_EQ(n.applied(), 1u);
   EXPECT_EQ(n.odometry, 1u);
   ASSERT_EQ(localizer_.calls.size(), 1u);
   EXPECT_NEAR(localizer_.calls[0].v, 1.0, 1e-6);
-  const InputCounters& c = out_->input_counters();
+  const InputCounters& c = bus_.output()->input_counters();
   EXPECT_EQ(c.accepted, 1u);
   EXPECT_EQ(c.wrong_dlc, 3u);
   EXPECT_EQ(c.unknown_id, 5u);  // 0x300, extended, RTR, error frame, short read
@@ -164,13 +133,13 @@ TEST_F(InputApplierTest, BadFramesAreIgnoredAndCounted) {
 TEST_F(InputApplierTest, DisabledInputReadsNothing) {
   Open(false);
   ASSERT_TRUE(Write(EncodeCommandFrame(0x259, kCommandReinitialize)));
-  EXPECT_FALSE(out_->input_enabled());
-  EXPECT_EQ(applier_.PollAndApply(out_.get(), 1.0, &localizer_).applied(), 0u);
+  EXPECT_FALSE(bus_.output()->input_enabled());
+  EXPECT_EQ(applier_.PollAndApply(bus_.output(), 1.0, &localizer_).applied(), 0u);
   EXPECT_TRUE(localizer_.calls.empty());
-  EXPECT_EQ(out_->input_counters().accepted + out_->input_counters().ignored(), 0u);
+  EXPECT_EQ(bus_.output()->input_counters().accepted + bus_.output()->input_counters().ignored(), 0u);
   // The frame is still in the socket: it was not read and thrown away.
   struct can_frame cf;
-  EXPECT_EQ(recv(sink_fd_, &cf, sizeof(cf), MSG_PEEK | MSG_DONTWAIT), static_cast<ssize_t>(sizeof(cf)));
+  EXPECT_EQ(recv(bus_.sink_fd(), &cf, sizeof(cf), MSG_PEEK | MSG_DONTWAIT), static_cast<ssize_t>(sizeof(cf)));
 }
 
 TEST_F(InputApplierTest, AFloodIsDrainedOverSeveralPollsInOrder) {
@@ -183,7 +152,7 @@ TEST_F(InputApplierTest, AFloodIsDrainedOverSeveralPollsInOrder) {
   }
   std::vector<uint64_t> per_poll;
   for (int poll = 0; poll < 5; ++poll) {
-    per_poll.push_back(applier_.PollAndApply(out_.get(), 100.0 + poll, &localizer_).odometry);
+    per_poll.push_back(applier_.PollAndApply(bus_.output(), 100.0 + poll, &localizer_).odometry);
   }
   const std::vector<uint64_t> expected = {64, 64, 22, 0, 0};
   EXPECT_EQ(per_poll, expected);
@@ -201,7 +170,7 @@ TEST_F(InputApplierTest, BeforeTheClockIsKnownOdometryIsDroppedAndTheNewestReque
   ASSERT_TRUE(Write(EncodeSetPoseFrame(0x258, Pose2(1.0, 2.0, 0.3), &clamped)));
   ASSERT_TRUE(Write(EncodeCommandFrame(0x259, kCommandReinitialize)));
   ASSERT_TRUE(Write(EncodeSetPoseFrame(0x258, Pose2(4.0, -5.0, -0.7), &clamped)));
-  InputApplyCounts n = applier_.PollAndApply(out_.get(), std::nan(""), &localizer_);
+  InputApplyCounts n = applier_.PollAndApply(bus_.output(), std::nan(""), &localizer_);
   EXPECT_EQ(n.applied(), 0u);
   EXPECT_EQ(n.odometry_no_clock, 1u);
   EXPECT_EQ(n.held, 3u);
@@ -209,12 +178,12 @@ TEST_F(InputApplierTest, BeforeTheClockIsKnownOdometryIsDroppedAndTheNewestReque
   EXPECT_TRUE(applier_.has_held());
   EXPECT_TRUE(localizer_.calls.empty());
   // Still no clock: the request keeps waiting.
-  EXPECT_EQ(applier_.PollAndApply(out_.get(), std::nan(""), &localizer_).applied(), 0u);
+  EXPECT_EQ(applier_.PollAndApply(bus_.output(), std::nan(""), &localizer_).applied(), 0u);
   EXPECT_TRUE(applier_.has_held());
 
   // The first poll with a clock applies it first, stamped with that clock, then what came since.
   ASSERT_TRUE(Write(EncodeOdometryFrame(0x25A, 0.4, 0.0, &clamped)));
-  n = applier_.PollAndApply(out_.get(), 500.0, &localizer_);
+  n = applier_.PollAndApply(bus_.output(), 500.0, &localizer_);
   EXPECT_EQ(n.set_pose, 1u);
   EXPECT_EQ(n.odometry, 1u);
   EXPECT_FALSE(applier_.has_held());
@@ -232,15 +201,15 @@ TEST_F(InputApplierTest, BeforeTheClockIsKnownOdometryIsDroppedAndTheNewestReque
   EXPECT_EQ(t.odometry_no_clock, 1u);
   EXPECT_EQ(t.held, 3u);
   // Applied once only.
-  EXPECT_EQ(applier_.PollAndApply(out_.get(), 500.05, &localizer_).applied(), 0u);
+  EXPECT_EQ(applier_.PollAndApply(bus_.output(), 500.05, &localizer_).applied(), 0u);
   EXPECT_EQ(localizer_.calls.size(), 2u);
 }
 
 TEST_F(InputApplierTest, AClosedOutputReadsNothing) {
   Open(true);
   ASSERT_TRUE(Write(EncodeCommandFrame(0x259, kCommandReinitialize)));
-  ASSERT_TRUE(out_->Close().ok());
-  EXPECT_EQ(applier_.PollAndApply(out_.get(), 1.0, &localizer_).applied(), 0u);
+  ASSERT_TRUE(bus_.output()->Close().ok());
+  EXPECT_EQ(applier_.PollAndApply(bus_.output(), 1.0, &localizer_).applied(), 0u);
   EXPECT_TRUE(localizer_.calls.empty());
 }
 

@@ -17,6 +17,7 @@
 #include <mutex>
 #include <vector>
 
+#include "../can/socketpair_bus.h"
 #include "live_test_util.h"
 #include "reflo/can/can_output.h"
 #include "reflo/can/cycle_decoder.h"
@@ -101,37 +102,14 @@ AssembledScan DeliveredNow(int j) {
 
 class PipelineCanInputTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    ASSERT_EQ(socketpair(AF_UNIX, SOCK_SEQPACKET, 0, fds_), 0);
-    can::SocketCanOptions so;
-    so.iface = "test0";
-    std::vector<std::unique_ptr<can::CanSink>> sinks;
-    sinks.push_back(can::SocketCanSink::FromDescriptor(fds_[0], so, nullptr, nullptr));
-    can::CanOutputOptions o;
-    o.input.enabled = true;
-    o.socketcan_iface = "test0";
-    auto out = can::CanOutput::CreateWithSinks(o, std::move(sinks));
-    ASSERT_TRUE(out.ok()) << out.status().message();
-    out_ = std::move(out).value();
-  }
-  void TearDown() override {
-    out_.reset();
-    close(fds_[1]);
-  }
-  void Write(const can::CanFrame& f) {
-    struct can_frame cf;
-    std::memset(&cf, 0, sizeof(cf));
-    cf.can_id = f.id;
-    cf.can_dlc = f.dlc;
-    std::memcpy(cf.data, f.data.data(), f.dlc);
-    ASSERT_EQ(send(fds_[1], &cf, sizeof(cf), MSG_DONTWAIT), static_cast<ssize_t>(sizeof(cf)));
-  }
+  void SetUp() override { ASSERT_TRUE(bus_.Open()); }
+  void Write(const can::CanFrame& f) { ASSERT_TRUE(bus_.Write(f)); }
   // Every SORLA cycle reflo has sent since the last call.
   std::vector<PoseRecord> ReadCycles() {
     std::vector<PoseRecord> out;
     struct can_frame cf;
     can::DecodedCycle cycle;
-    while (recv(fds_[1], &cf, sizeof(cf), MSG_DONTWAIT) == static_cast<ssize_t>(sizeof(cf))) {
+    while (recv(bus_.peer_fd(), &cf, sizeof(cf), MSG_DONTWAIT) == static_cast<ssize_t>(sizeof(cf))) {
       can::CanFrame f;
       f.id = cf.can_id & CAN_SFF_MASK;
       f.dlc = cf.can_dlc;
@@ -142,14 +120,13 @@ class PipelineCanInputTest : public ::testing::Test {
     return out;
   }
 
-  int fds_[2] = {-1, -1};
-  std::unique_ptr<can::CanOutput> out_;
+  can::testing::SocketpairBus bus_;
   can::CycleDecoder decoder_;
 };
 
 TEST_F(PipelineCanInputTest, ASetPoseBeforeTheFirstScanIsThePublishedPoseOfTheFirstScan) {
   SetPoseLocalizer localizer;
-  CanSinks sinks(out_.get());
+  CanSinks sinks(bus_.output());
   LivePipeline p(PipelineOptions{}, &localizer, &sinks);
   p.Start();
   bool clamped = false;
@@ -198,8 +175,8 @@ TEST_F(PipelineCanInputTest, ASetPoseBeforeTheFirstScanIsThePublishedPoseOfTheFi
   EXPECT_EQ(t.set_pose, 1u);
   EXPECT_EQ(t.odometry, 2u);
   EXPECT_EQ(t.reinitialize, 1u);
-  EXPECT_EQ(out_->input_counters().accepted, 4u);
-  EXPECT_EQ(out_->input_counters().ignored(), 0u);
+  EXPECT_EQ(bus_.output()->input_counters().accepted, 4u);
+  EXPECT_EQ(bus_.output()->input_counters().ignored(), 0u);
 }
 
 // The real localizer, which here cannot initialize (init.min_reflectors is
@@ -234,7 +211,7 @@ TEST_F(PipelineCanInputTest, TheRealLocalizerTracksFromASetPoseSentOnTheBus) {
   }
   auto localizer = make();
   ASSERT_TRUE(localizer.ok());
-  CanSinks sinks(out_.get());
+  CanSinks sinks(bus_.output());
   PipelineOptions po;
   po.silence_scans = 200;  // 10 s: no silence publishes between the test's scans, one cycle per scan
   LivePipeline p(po, localizer->get(), &sinks);
