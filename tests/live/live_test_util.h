@@ -10,6 +10,8 @@
 #include "reflo/core/pose2.h"
 #include "reflo/core/types.h"
 #include "reflo/live/fake_r2000.h"
+#include "reflo/live/net.h"
+#include "reflo/live/scan_assembler.h"
 
 namespace reflo::live::testing {
 
@@ -38,6 +40,20 @@ inline ScanSource SyntheticSource(int count) {
     *s = SyntheticScan((*j)++);
     return Status::Ok();
   };
+}
+
+// Scan j as the driver delivers it now: complete, 20 Hz, received now, with
+// the scanner clock's "now" at its end time.
+inline AssembledScan DeliveredNow(int j, uint32_t flags = 0) {
+  AssembledScan a;
+  a.scan = SyntheticScan(j);
+  a.num_points_scan = a.scan.size();
+  a.points_received = a.scan.size();
+  a.scan_frequency_hz = 20.0;
+  a.status_flags = flags;
+  a.host_rx_mono = MonoNow();
+  a.host_minus_scanner = WallNow() - a.scan.EndTime();
+  return a;
 }
 
 // Polls `done` every 5 ms until true or timeout_s; returns its last value.

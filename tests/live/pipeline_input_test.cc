@@ -21,6 +21,7 @@
 namespace reflo::live {
 namespace {
 
+using testing::DeliveredNow;
 using testing::SyntheticScan;
 using testing::WaitFor;
 
@@ -94,18 +95,6 @@ class InputSinks : public PipelineSinks {
   EventLog* log_;
 };
 
-// Scan j, delivered now: the scanner clock's "now" is its end time.
-AssembledScan DeliveredNow(int j, uint32_t flags = 0) {
-  AssembledScan a;
-  a.scan = SyntheticScan(j);
-  a.num_points_scan = a.scan.size();
-  a.points_received = a.scan.size();
-  a.scan_frequency_hz = 20.0;
-  a.status_flags = flags;
-  a.host_rx_mono = MonoNow();
-  a.host_minus_scanner = WallNow() - a.scan.EndTime();
-  return a;
-}
 
 int Count(const std::vector<Event>& events, Event::Kind kind) {
   int n = 0;

@@ -24,6 +24,7 @@
 namespace reflo::live {
 namespace {
 
+using testing::DeliveredNow;
 using testing::SyntheticScan;
 using testing::WaitFor;
 
@@ -91,16 +92,6 @@ class RecordingSinks : public PipelineSinks {
   std::vector<double> saves;
 };
 
-AssembledScan Delivered(int j, uint32_t flags = 0) {
-  AssembledScan a;
-  a.scan = SyntheticScan(j);
-  a.num_points_scan = a.scan.size();
-  a.points_received = a.scan.size();
-  a.scan_frequency_hz = 20.0;
-  a.status_flags = flags;
-  a.host_rx_mono = MonoNow();
-  return a;
-}
 
 TEST(LivePipelineTest, EveryScanIsLoggedInOrderAndTheNewestWinsUnderOverload) {
   // Five bursts of 8 scans, each arriving while the localizer is busy with the
@@ -112,9 +103,9 @@ TEST(LivePipelineTest, EveryScanIsLoggedInOrderAndTheNewestWinsUnderOverload) {
   p.Start();
   constexpr int kBursts = 5, kPerBurst = 8;
   for (int b = 0; b < kBursts; ++b) {
-    p.Submit(Delivered(b * kPerBurst));
+    p.Submit(DeliveredNow(b * kPerBurst));
     ASSERT_TRUE(WaitFor([&] { return localizer.entered_ == 2 * b + 1; }, 5.0));  // busy with it
-    for (int j = 1; j < kPerBurst; ++j) p.Submit(Delivered(b * kPerBurst + j));
+    for (int j = 1; j < kPerBurst; ++j) p.Submit(DeliveredNow(b * kPerBurst + j));
     localizer.permits_ += 1;  // finish the first; the newest is taken next
     ASSERT_TRUE(WaitFor([&] { return localizer.entered_ == 2 * b + 2; }, 5.0));
     localizer.permits_ += 1;
@@ -139,7 +130,9 @@ TEST(LivePipelineTest, EveryScanIsLoggedInOrderAndTheNewestWinsUnderOverload) {
     const bool newest_or_first = i % kPerBurst == 0 || i % kPerBurst == kPerBurst - 1;
     EXPECT_EQ(sinks.rows[i].fate, newest_or_first ? ScanFate::kProcessed : ScanFate::kDroppedOverload) << i;
     // Dropped after a processed scan: the prediction, status 4.
-    if (!newest_or_first) EXPECT_EQ(sinks.rows[i].status, NavStatus::kMismatch) << i;
+    if (!newest_or_first) {
+      EXPECT_EQ(sinks.rows[i].status, NavStatus::kMismatch) << i;
+    }
   }
 }
 
@@ -148,13 +141,13 @@ TEST(LivePipelineTest, StatusFlagsDropOrDegradeTheScan) {
   RecordingSinks sinks;
   LivePipeline p(PipelineOptions{}, &localizer, &sinks);
   p.Start();
-  p.Submit(Delivered(0));
+  p.Submit(DeliveredNow(0));
   ASSERT_TRUE(WaitFor([&] { return p.counters().processed == 1; }, 2.0));
-  p.Submit(Delivered(1, 1u << 2));   // invalid data: dropped, prediction status 4
+  p.Submit(DeliveredNow(1, 1u << 2));   // invalid data: dropped, prediction status 4
   ASSERT_TRUE(WaitFor([&] { return p.counters().dropped_flags == 1; }, 2.0));
-  p.Submit(Delivered(2, 1u << 30));  // device defect: status 5
+  p.Submit(DeliveredNow(2, 1u << 30));  // device defect: status 5
   ASSERT_TRUE(WaitFor([&] { return p.counters().defect == 1; }, 2.0));
-  p.Submit(Delivered(3, 1u << 11));  // a warning only: processed
+  p.Submit(DeliveredNow(3, 1u << 11));  // a warning only: processed
   ASSERT_TRUE(WaitFor([&] { return p.counters().processed == 2; }, 2.0));
   p.Stop();
   std::lock_guard<std::mutex> l(sinks.mu);
@@ -173,7 +166,7 @@ TEST(LivePipelineTest, SilencePublishesThePredictionWithStatus4Then5) {
   o.lost_after_s = 0.3;
   LivePipeline p(o, &localizer, &sinks);
   p.Start();
-  p.Submit(Delivered(0));
+  p.Submit(DeliveredNow(0));
   std::this_thread::sleep_for(std::chrono::milliseconds(600));
   p.Stop();
   std::lock_guard<std::mutex> l(sinks.mu);
@@ -195,7 +188,7 @@ TEST(LivePipelineTest, WarmStartAndStateSavesAtMostOncePerPeriod) {
   p.Start();
   const double t0 = MonoNow();
   for (int j = 0; j < 60; ++j) {
-    p.Submit(Delivered(j));
+    p.Submit(DeliveredNow(j));
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   ASSERT_TRUE(WaitFor([&] { return p.counters().processed + p.counters().dropped_overload == 60; }, 5.0));
