@@ -13,41 +13,11 @@ Exit 77 (CTest SKIP_RETURN_CODE) only when python-can or canmatrix is missing.
 """
 import argparse
 import csv
-import io
-import math
 import os
 import subprocess
 import sys
 
-try:
-    import can
-    import canmatrix
-    import canmatrix.formats
-except ImportError as e:  # pragma: no cover
-    print("SKIP: /usr/bin/python3 lacks python-can or canmatrix: %s" % e)
-    sys.exit(77)
-
-FAILURES = []
-
-
-def check(cond, what):
-    if not cond:
-        FAILURES.append(what)
-
-
-def load_dbc(path):
-    # canmatrix prints "xxx is not supported" for optional formats on import; harmless.
-    db = canmatrix.formats.loadp_flat(path)
-    check(db is not None, "DBC %s did not load" % path)
-    return db
-
-
-def decode(db, frame_id, data):
-    frame = db.frame_by_id(canmatrix.ArbitrationId(frame_id))
-    if frame is None:
-        FAILURES.append("DBC has no frame 0x%X" % frame_id)
-        return {}
-    return {name: float(sig.phys_value) for name, sig in frame.decode(bytes(data)).items()}
+from can_checks import angle_diff_deg, can, check, check_log2asc, decode, load_dbc, report
 
 
 def near(a, b, tol):
@@ -55,8 +25,7 @@ def near(a, b, tol):
 
 
 def angle_near(a_deg, b_deg, tol):
-    d = (a_deg - b_deg + 180.0) % 360.0 - 180.0
-    return abs(d) <= tol
+    return angle_diff_deg(a_deg, b_deg) <= tol
 
 
 def check_sorla_capture(db, path):
@@ -152,16 +121,6 @@ def check_inputs(db, log_path, expected_path):
                   "Odometry %s vs %s" % (d, row))
 
 
-def check_log2asc(log_path):
-    out = log_path + ".asc"
-    r = subprocess.run(["log2asc", "-I", log_path, "-O", out, "can0"], capture_output=True, text=True)
-    check(r.returncode == 0, "log2asc %s: exit %d" % (log_path, r.returncode))
-    check(r.stderr.strip() == "" and r.stdout.strip() == "", "log2asc %s complained: %r %r" % (log_path, r.stdout, r.stderr))
-    text = open(out).read() if os.path.exists(out) else ""
-    n = sum(1 for l in text.splitlines() if " Rx " in l)
-    check(n == len(read_log(log_path)), "log2asc %s: %d frames in the ASC file" % (log_path, n))
-
-
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--dbc", required=True)
@@ -179,11 +138,9 @@ def main():
     check_extensions(db, os.path.join(a.workdir, "ext.log"), os.path.join(a.workdir, "ext_expected.csv"))
     check_inputs(db, os.path.join(a.workdir, "inputs.log"), os.path.join(a.workdir, "inputs_expected.csv"))
     for log in ("ext.log", "inputs.log"):
-        check_log2asc(os.path.join(a.workdir, log))
-    for f in FAILURES[:30]:
-        print("FAIL:", f)
-    print("%d failures" % len(FAILURES))
-    return 1 if FAILURES else 0
+        path = os.path.join(a.workdir, log)
+        check_log2asc(path, len(read_log(path)))
+    return report("")
 
 
 if __name__ == "__main__":

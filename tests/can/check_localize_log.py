@@ -16,20 +16,7 @@ import os
 import subprocess
 import sys
 
-try:
-    import can
-    import canmatrix
-    import canmatrix.formats
-except ImportError as e:  # pragma: no cover
-    print("SKIP: /usr/bin/python3 lacks python-can or canmatrix: %s" % e)
-    sys.exit(77)
-
-FAILURES = []
-
-
-def check(cond, what):
-    if not cond:
-        FAILURES.append(what)
+from can_checks import angle_diff_deg, can, check, check_log2asc, decode, load_dbc, report
 
 
 def run(cmd):
@@ -38,10 +25,6 @@ def run(cmd):
         print("FAIL: %s exited %d\n%s%s" % (" ".join(cmd), r.returncode, r.stdout, r.stderr))
         sys.exit(1)
     return r
-
-
-def angle_diff_deg(a, b):
-    return abs((a - b + 180.0) % 360.0 - 180.0)
 
 
 def main():
@@ -67,7 +50,7 @@ def main():
 
     rows = list(csv.DictReader(open(poses)))
     msgs = list(can.io.CanutilsLogReader(log))
-    db = canmatrix.formats.loadp_flat(a.dbc)
+    db = load_dbc(a.dbc)
     check(len(rows) > 0, "empty pose CSV")
     check(len(msgs) == 3 * len(rows), "%d frames for %d poses (expected 3 per scan)" % (len(msgs), len(rows)))
     localized = 0
@@ -83,8 +66,7 @@ def main():
         for m in cycle:
             check(abs(m.timestamp - stamp) <= 1.5e-6, "scan %d stamp %.6f vs CSV %.6f" % (k, m.timestamp, stamp))
             check(not m.is_extended_id and m.dlc == len(m.data), "scan %d frame kind" % k)
-        d = [{n: float(s.phys_value) for n, s in db.frame_by_id(canmatrix.ArbitrationId(m.arbitration_id))
-              .decode(bytes(m.data)).items()} for m in cycle]
+        d = [decode(db, m.arbitration_id, m.data) for m in cycle]
         status = int(row["status"])
         check(d[0]["NavStatus"] == status, "scan %d status %s vs %d" % (k, d[0]["NavStatus"], status))
         check(d[0]["DeviceId"] == 5 and d[0]["OutputMode"] == 1 and d[0]["Settings"] == 1, "scan %d status bytes" % k)
@@ -101,12 +83,7 @@ def main():
               "scan %d Theta %s vs %s deg" % (k, d[2]["Theta"], theta_deg))
     check(localized > 0, "no localized scan in the run: the comparison would be empty")
 
-    asc = log + ".asc"
-    r = subprocess.run(["log2asc", "-I", log, "-O", asc, "can0"], capture_output=True, text=True)
-    check(r.returncode == 0, "log2asc exit %d" % r.returncode)
-    check(r.stdout.strip() == "" and r.stderr.strip() == "", "log2asc complained: %r %r" % (r.stdout, r.stderr))
-    n = sum(1 for l in open(asc).read().splitlines() if " Rx " in l) if os.path.exists(asc) else 0
-    check(n == len(msgs), "log2asc wrote %d frames of %d" % (n, len(msgs)))
+    check_log2asc(log, len(msgs))
 
     back = os.path.join(a.workdir, "decoded.csv")
     run([a.reflo, "can-decode", log, "--poses_out=" + back])
@@ -119,10 +96,7 @@ def main():
             check(abs(float(b["x"]) - float(row["x"])) <= 0.0005 + 1e-6, "can-decode row %d x" % k)
             check(abs(float(b["y"]) - float(row["y"])) <= 0.0005 + 1e-6, "can-decode row %d y" % k)
 
-    for f in FAILURES[:30]:
-        print("FAIL:", f)
-    print("%d scans compared, %d localized, %d failures" % (len(rows), localized, len(FAILURES)))
-    return 1 if FAILURES else 0
+    return report("%d scans compared, %d localized" % (len(rows), localized))
 
 
 if __name__ == "__main__":
