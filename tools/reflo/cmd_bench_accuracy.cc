@@ -21,13 +21,11 @@
 #include <gflags/gflags.h>
 
 #include "command.h"
+#include "common_flags.h"
 #include "reflo/config/localizer_config.h"
 #include "reflo/core/localizer.h"
 #include "reflo/sim/scan_simulator.h"
 #include "reflo/sim/scenario.h"
-
-DECLARE_int32(seed);
-DECLARE_string(config);
 
 namespace reflo::cli {
 namespace {

@@ -15,13 +15,9 @@
 #include <string>
 
 #include "command.h"
+#include "common_flags.h"
 #include "reflo/can/can_log.h"
 #include "reflo/io/pose_csv.h"
-
-DECLARE_string(poses_out);
-DECLARE_string(format);
-DECLARE_double(scan_rate_hz);
-DECLARE_bool(json);
 
 namespace reflo::cli {
 namespace {

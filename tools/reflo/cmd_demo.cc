@@ -15,10 +15,8 @@
 #include <gflags/gflags.h>
 
 #include "command.h"
+#include "common_flags.h"
 #include "subprocess.h"
-
-DECLARE_string(out_dir);
-DECLARE_int32(seed);
 
 namespace reflo::cli {
 namespace {

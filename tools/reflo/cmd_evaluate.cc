@@ -9,22 +9,19 @@
 #include <vector>
 
 #include "command.h"
+#include "common_flags.h"
 #include "reflo/eval/evaluate.h"
 #include "reflo/io/map_io.h"
 #include "reflo/io/mount_io.h"
 #include "reflo/io/pose_csv.h"
 
 DEFINE_string(poses, "", "pose CSV to evaluate (stamp,x,y,theta,status,rms,matched)");
-DECLARE_string(truth);  // common_flags.cc
 DEFINE_string(true_map, "", "true reflector map; with --map, compares the maps by reflector id");
 DEFINE_string(true_mount, "", "true mounting calibration; with --mount, compares the mounts");
 DEFINE_double(stamp_tolerance_s, 1e-4,
               "a pose row and a truth row match when their stamps differ by at most this");
 DEFINE_double(false_confidence_m, 0.100,
               "a localized scan (status 1-3) with a larger position error counts as false confidence");
-DECLARE_string(map);
-DECLARE_string(mount);
-DECLARE_bool(json);
 
 namespace reflo::cli {
 namespace {

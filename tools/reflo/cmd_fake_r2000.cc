@@ -16,16 +16,13 @@
 #include <gflags/gflags.h>
 
 #include "command.h"
+#include "common_flags.h"
 #include "reflo/io/scan_log.h"
 #include "reflo/live/fake_r2000.h"
 #include "reflo/sim/scan_simulator.h"
 #include "reflo/sim/scenario.h"
 
-DECLARE_string(scans);
 DECLARE_string(scenario);
-DECLARE_string(format);
-DECLARE_double(scan_rate_hz);
-DECLARE_int32(seed);
 DECLARE_double(duration_s);
 DEFINE_int32(port, 8080, "fake-r2000: HTTP port on 127.0.0.1 (0: ephemeral, printed on stdout)");
 DEFINE_double(rate, 1.0, "fake-r2000: real-time factor (2 = twice as fast; 0 = as fast as the client reads)");

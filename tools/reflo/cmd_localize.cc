@@ -18,6 +18,7 @@
 #include <gflags/gflags.h>
 
 #include "command.h"
+#include "common_flags.h"
 #include "localization_inputs.h"
 #include "reflo/can/can_output.h"
 #include "reflo/core/localizer.h"
@@ -27,18 +28,6 @@
 #include "reflo/io/pose_csv.h"
 #include "reflo/io/scan_log.h"
 
-DECLARE_string(map);
-DECLARE_string(init_map);
-DECLARE_string(scans);
-DECLARE_string(mount);
-DECLARE_string(config);
-DECLARE_string(odom);
-DECLARE_string(format);
-DECLARE_double(scan_rate_hz);
-DECLARE_string(initial_pose);
-DECLARE_string(poses_out);
-DECLARE_string(can_log);
-DECLARE_string(can_iface);
 DEFINE_bool(print_config, false, "localize: print the effective options (every --config section) as YAML and exit");
 
 namespace reflo::cli {

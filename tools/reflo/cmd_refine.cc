@@ -16,6 +16,7 @@
 #include <sys/resource.h>
 
 #include "command.h"
+#include "common_flags.h"
 #include "localization_inputs.h"
 #include "reflo/io/atomic_file.h"
 #include "reflo/io/map_io.h"
@@ -27,18 +28,6 @@
 #include "reflo/refine/refiner.h"
 #include "reflo/refine/report_html.h"
 
-DECLARE_string(map);
-DECLARE_string(init_map);
-DECLARE_string(scans);
-DECLARE_string(mount);
-DECLARE_string(config);
-DECLARE_string(odom);
-DECLARE_string(format);
-DECLARE_double(scan_rate_hz);
-DECLARE_string(map_out);
-DECLARE_string(mount_out);
-DECLARE_string(report);
-DECLARE_string(truth);
 DEFINE_string(fixed, "", "refine: surveyed reflector IDs held fixed, ID[,ID...] (at least 2, well apart)");
 DEFINE_bool(add_new, false, "refine: add reflectors seen in the logs but missing from the map");
 

@@ -27,10 +27,10 @@
 #include <glog/logging.h>
 
 #include "command.h"
+#include "common_flags.h"
 #include "localization_inputs.h"
 #include "reflo/can/can_output.h"
 #include "reflo/can/input_applier.h"
-#include "reflo/config/localizer_config.h"
 #include "reflo/core/localizer.h"
 #include "reflo/io/map_io.h"
 #include "reflo/io/mount_io.h"
@@ -41,12 +41,6 @@
 #include "reflo/live/r2000_driver.h"
 #include "reflo/live/state_file.h"
 
-DECLARE_string(map);
-DECLARE_string(init_map);
-DECLARE_string(mount);
-DECLARE_string(config);
-DECLARE_string(poses_out);
-DECLARE_string(can_log);
 DECLARE_double(duration_s);
 DEFINE_string(scanner, "", "run: R2000 command interface HOST[:HTTP_PORT] (port default 80)");
 DEFINE_string(transport, "tcp", "run: scan data stream, tcp|udp");

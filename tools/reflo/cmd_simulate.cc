@@ -8,12 +8,10 @@
 #include <gflags/gflags.h>
 
 #include "command.h"
+#include "common_flags.h"
 #include "reflo/sim/scan_simulator.h"
 #include "reflo/sim/scenario.h"
 #include "reflo/sim/write_scenario.h"
-
-DECLARE_string(out_dir);
-DECLARE_int32(seed);
 
 // Also used by `reflo run` (stop after N seconds); defined here once.
 DEFINE_double(duration_s, 0.0, "seconds: simulate writes this much driving (0: scenario default); run stops after it (0: until SIGINT)");

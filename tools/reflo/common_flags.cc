@@ -1,13 +1,13 @@
-// Flags used by more than one subcommand are defined here, once; a cmd_*.cc
-// file DECLAREs them and DEFINEs only flags that are its own.
-#include <gflags/gflags.h>
+// Flags used by more than one subcommand are defined here, once; common_flags.h
+// declares them for the cmd_*.cc files.
+#include "common_flags.h"
 
 // Inputs.
 DEFINE_string(map, "", "navigation reflector map (.yaml/.yml, legacy .txt, NAV350 .imk)");
 DEFINE_string(init_map, "", "initialization reflector map; when absent, --map is used");
 DEFINE_string(scans, "", "scan log (native or legacy SORLA); refine takes FILE[,FILE...]");
 DEFINE_string(mount, "", "LiDAR mounting calibration YAML (default: LiDAR at the vehicle origin)");
-DEFINE_string(config, "", "localizer parameters, YAML (unknown keys are an error)");
+DEFINE_string(config, "", "site config, YAML: localizer, CAN frames, refine (unknown keys are an error)");
 DEFINE_string(odom, "", "wheel odometry CSV (stamp,v,omega); refine takes FILE[,FILE...]");
 DEFINE_string(format, "auto", "scan log format: auto|reflo|sorla");
 DEFINE_double(scan_rate_hz, 20.0, "legacy SORLA logs: revolutions per second");

@@ -1,14 +1,10 @@
+#include "common_flags.h"
 #include "localization_inputs.h"
 
 #include <gflags/gflags.h>
 
 #include "reflo/io/map_io.h"
 #include "reflo/io/mount_io.h"
-
-DECLARE_string(config);
-DECLARE_string(map);
-DECLARE_string(init_map);
-DECLARE_string(mount);
 
 namespace reflo::cli {
 
