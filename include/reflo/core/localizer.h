@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 
 #include "reflo/common/status.h"
+#include "reflo/core/fail_reason.h"
 #include "reflo/core/localizer_options.h"
 #include "reflo/core/types.h"
 
@@ -43,6 +44,8 @@ struct LocalizationResult {
   double stamp = 0.0;  // s, time of the scan's last beam
   Pose2 T_map_vehicle;
   NavStatus status = NavStatus::kNotLocalized;
+  // Why the scan is not localized (status 0/4/5); kNone on status 1-3.
+  FailReason reason = FailReason::kNone;
   double rms = 0.0;   // m, RMS residual of the matched reflectors
   int matched = 0;
   int detected = 0;

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 
+#include "reflo/core/fail_reason.h"
 #include "reflo/core/pose2.h"
 
 namespace reflo {
@@ -73,6 +74,8 @@ struct PoseRecord {
   int matched = 0;
   // Extra columns after `matched` (name, value), written in order.
   std::vector<std::pair<std::string, double>> extra;
+  // Why the scan was not localized: the `reason` column, after the extras (kNone on status 1-3).
+  FailReason reason = FailReason::kNone;
 };
 
 // One wheel-odometry sample (interfaces.md section 8).
