@@ -176,6 +176,7 @@ void LocalizerFields(LocalizerOptions* o, std::vector<Field>* fields) {
   MatchOptions& ma = o->matching;
   GaussNewtonOptions& gn = o->refinement;
   StatusOptions& st = o->status;
+  TrackingOptions& tr = o->tracking;
   std::vector<Field> table = {
       D("extraction", "min_range", &e.min_range),
       D("extraction", "max_range", &e.max_range),
@@ -224,6 +225,20 @@ void LocalizerFields(LocalizerOptions* o, std::vector<Field>* fields) {
       D("motion", "max_yaw_rate", &mo.max_yaw_rate),
       D("motion", "jump_slack_translation", &mo.jump_slack_translation),
       D("motion", "jump_slack_rotation", &mo.jump_slack_rotation),
+      I("motion", "accel_history", &mo.accel_history),
+      D("motion", "min_yaw_accel", &mo.min_yaw_accel),
+      D("motion", "min_accel", &mo.min_accel),
+      D("motion", "accel_significance", &mo.accel_significance),
+      D("motion", "accel_horizon", &mo.accel_horizon),
+      D("motion", "coast_delay", &mo.coast_delay),
+      D("motion", "coast_time_constant", &mo.coast_time_constant),
+      D("motion", "sigma_velocity", &mo.sigma_velocity),
+      D("motion", "sigma_yaw_rate", &mo.sigma_yaw_rate),
+      D("motion", "sigma_accel", &mo.sigma_accel),
+      D("motion", "sigma_yaw_accel", &mo.sigma_yaw_accel),
+      D("motion", "accel_uncertainty", &mo.accel_uncertainty),
+      D("motion", "sigma_odom_velocity", &mo.sigma_odom_velocity),
+      D("motion", "sigma_odom_yaw_rate", &mo.sigma_odom_yaw_rate),
 
       EnumField<AssociationMethod>("matching", "method", &ma.method,
                                    {{"gated_nearest_neighbour", AssociationMethod::kGatedNearestNeighbour},
@@ -259,6 +274,17 @@ void LocalizerFields(LocalizerOptions* o, std::vector<Field>* fields) {
       D("status", "normal_rms", &st.normal_rms),
       I("status", "max_consecutive_failures", &st.max_consecutive_failures),
       D("status", "max_position_sigma", &st.max_position_sigma),
+
+      B("tracking", "relocalize", &tr.relocalize),
+      D("tracking", "reloc_radius", &tr.reloc_radius),
+      D("tracking", "reloc_radius_growth", &tr.reloc_radius_growth),
+      D("tracking", "reloc_max_radius", &tr.reloc_max_radius),
+      B("tracking", "fuse_weak", &tr.fuse_weak),
+      I("tracking", "fuse_min_matched", &tr.fuse_min_matched),
+      D("tracking", "fuse_max_prior_sigma", &tr.fuse_max_prior_sigma),
+      D("tracking", "fuse_max_position_sigma", &tr.fuse_max_position_sigma),
+      D("tracking", "fuse_max_innovation", &tr.fuse_max_innovation),
+      D("tracking", "fuse_max_residual", &tr.fuse_max_residual),
   };
   for (Field& f : table) fields->push_back(std::move(f));
 }

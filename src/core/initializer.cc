@@ -106,7 +106,8 @@ void Initializer::Keep(const Hypothesis& h) {
   std::sort(top_.begin(), top_.end(), [](const Hypothesis& a, const Hypothesis& b) { return a.score > b.score; });
 }
 
-InitResult Initializer::Run(const std::vector<Eigen::Vector2d>& p_lidar) {
+InitResult Initializer::Run(const std::vector<Eigen::Vector2d>& p_lidar, const SearchRegion* region) {
+  const double region_r2 = region ? region->radius * region->radius : 0.0;
   InitResult result;
   det_.clear();
   for (const auto& p : p_lidar) {
@@ -152,6 +153,7 @@ InitResult Initializer::Run(const std::vector<Eigen::Vector2d>& p_lidar) {
           const Pose2 R(0.0, 0.0, theta);
           const Eigen::Vector2d t = 0.5 * (map_points_[a] + map_points_[b]) - R * (0.5 * (det_[i] + det_[j]));
           const Pose2 T(t.x(), t.y(), theta);
+          if (region && (t - region->center).squaredNorm() > region_r2) continue;
           if (k3 >= 0) {
             // Eq. 13-17: the third reflector must exist in the map and form the same angle.
             const int m3 = index_.Nearest(T * det_[k3], options_.verify_gate);

@@ -1,6 +1,9 @@
 // The localizer's per-scan state machine:
 //   not localized (0) --init locks--> tracking (1/2/3, 4 on a missed scan)
-//   tracking --max_consecutive_failures misses--> lost (5) --init locks--> tracking
+//   tracking --max_consecutive_failures misses--> lost (5) --relocalization or init locks--> tracking
+// While tracking, a scan is a miss only after gated association, weak-scan
+// fusion with the prediction and relocalization near it have all failed; every
+// status 0/4/5 result carries its FailReason.
 #include "reflo/core/localizer.h"
 
 #include <algorithm>
@@ -14,6 +17,7 @@
 #include "reflo/core/matcher.h"
 #include "reflo/core/motion_model.h"
 #include "reflo/core/pose_solver.h"
+#include "reflo/core/prior_fusion.h"
 #include "reflo/core/reflector_extractor.h"
 
 namespace reflo {
@@ -38,15 +42,27 @@ Status CheckMap(const ReflectorMap& map, const char* what) {
   return Status::Ok();
 }
 
-// Covariance of T_map_vehicle = T_map_lidar * T_lidar_vehicle from that of T_map_lidar.
-Eigen::Matrix3d VehicleCovariance(const Eigen::Matrix3d& cov_lidar, const Pose2& T_map_lidar,
-                                  const Pose2& T_lidar_vehicle) {
-  const double c = std::cos(T_map_lidar.theta), s = std::sin(T_map_lidar.theta);
-  const double a = T_lidar_vehicle.x, b = T_lidar_vehicle.y;
+// Covariance of T_a_c = T_a_b * T_b_c (T_b_c fixed) from that of T_a_b.
+Eigen::Matrix3d TransformCovariance(const Eigen::Matrix3d& cov_ab, const Pose2& T_a_b, const Pose2& T_b_c) {
+  const double c = std::cos(T_a_b.theta), s = std::sin(T_a_b.theta);
+  const double a = T_b_c.x, b = T_b_c.y;
   Eigen::Matrix3d J = Eigen::Matrix3d::Identity();
   J(0, 2) = -s * a - c * b;
   J(1, 2) = c * a - s * b;
-  return J * cov_lidar * J.transpose();
+  return J * cov_ab * J.transpose();
+}
+
+// What one association + solve attempt ended in.
+enum class Attempt { kOk, kFewMatches, kWeakGeometry, kRms };
+
+FailReason ReasonOf(Attempt a) {
+  switch (a) {
+    case Attempt::kOk: return FailReason::kNone;
+    case Attempt::kFewMatches: return FailReason::kNoAssociation;
+    case Attempt::kWeakGeometry: return FailReason::kWeakGeometry;
+    case Attempt::kRms: return FailReason::kRms;
+  }
+  return FailReason::kNoAssociation;
 }
 
 class LocalizerImpl final : public Localizer {
@@ -72,6 +88,8 @@ class LocalizerImpl final : public Localizer {
     matches_.reserve(n);
     pairs_.reserve(n);
     observations_.reserve(n);
+    obs_sigma_range_.reserve(n);
+    obs_sigma_bearing_.reserve(n);
     matched_points_.reserve(n);
     result_.detections = &detections_;
     result_.associations = &associations_;
@@ -86,11 +104,8 @@ class LocalizerImpl final : public Localizer {
     associations_.clear();
     result_.stamp = stamp;
     result_.detected = static_cast<int>(detections_.size());
-    result_.matched = 0;
-    result_.rms = 0.0;
-    result_.has_covariance = false;
-    result_.covariance.setZero();
-    result_.geometry = Geometry::kCoincident;
+    result_.reason = FailReason::kNone;
+    ClearFix();
     if (state_ == TrackState::kTracking) {
       Track(stamp);
     } else {
@@ -99,6 +114,14 @@ class LocalizerImpl final : public Localizer {
     if (!result_.T_map_vehicle.allFinite()) {  // defensive: a solver must never leak a NaN
       result_.T_map_vehicle = motion_.has_pose() ? motion_.last_pose() : Pose2();
       result_.status = state_ == TrackState::kUninitialized ? NavStatus::kNotLocalized : NavStatus::kMismatch;
+      if (result_.reason == FailReason::kNone) result_.reason = FailReason::kRms;
+    }
+    if (IsLocalized(result_.status)) {
+      result_.reason = FailReason::kNone;
+    } else if (scan.ranges.empty() || !std::isfinite(end)) {
+      result_.reason = FailReason::kInvalidScan;
+    } else if (result_.reason == FailReason::kNone) {
+      result_.reason = DetectionReason(FailReason::kNoAssociation);
     }
     return result_;
   }
@@ -110,6 +133,9 @@ class LocalizerImpl final : public Localizer {
     lost_tentative_ = false;
     motion_.Reset();
     motion_.AddPose(stamp, T_map_vehicle);
+    P_ = Eigen::Vector3d(kSetPoseSigmaXy * kSetPoseSigmaXy, kSetPoseSigmaXy * kSetPoseSigmaXy,
+                         kSetPoseSigmaTheta * kSetPoseSigmaTheta)
+             .asDiagonal();
     state_ = TrackState::kTracking;
     failures_ = 0;
   }
@@ -122,105 +148,248 @@ class LocalizerImpl final : public Localizer {
   }
 
  private:
-  void Track(double stamp) {
-    const double dt = std::max(0.0, stamp - motion_.last_stamp());
-    const Pose2 T_pred = motion_.Predict(stamp);
-    const Eigen::Vector3d twist = motion_.Twist(stamp);
+  // A set pose (operator, CAN) is trusted to about this, m / rad.
+  static constexpr double kSetPoseSigmaXy = 0.05;
+  static constexpr double kSetPoseSigmaTheta = 0.02;
+
+  void ClearFix() {
+    result_.matched = 0;
+    result_.rms = 0.0;
+    result_.has_covariance = false;
+    result_.covariance.setZero();
+    result_.geometry = Geometry::kCoincident;
+    associations_.clear();
+  }
+
+  // The reason when too few detections explain a failure better than `otherwise`.
+  FailReason DetectionReason(FailReason otherwise) const {
+    if (detections_.empty()) return FailReason::kNoDetections;
+    if (static_cast<int>(detections_.size()) < std::min(options_.matching.min_matched, options_.init.min_reflectors)) {
+      return FailReason::kFewDetections;
+    }
+    return otherwise;
+  }
+
+  // Detections moved to the scan end by their own beam times.
+  void Deskew(double stamp) {
+    const Eigen::Vector3d twist = motion_.DeskewTwist(stamp);
     points_.clear();
     for (const Detection& d : detections_) {
       points_.push_back(options_.motion.deskew == DeskewMode::kPerBeam
                             ? DeskewToEnd(d.p_lidar, d.time, stamp, twist, T_vehicle_lidar_)
                             : d.p_lidar);
     }
-    // The prediction's uncertainty grows with every missed scan and with long gaps.
+  }
+
+  bool IsJump(const Pose2& T_map_vehicle, const Pose2& T_pred, double dt) const {
+    const double dtrans = (T_map_vehicle.translation() - T_pred.translation()).norm();
+    const double drot = std::abs(NormalizeAngle(T_map_vehicle.theta - T_pred.theta));
+    return dtrans > options_.motion.max_speed * dt + options_.motion.jump_slack_translation ||
+           drot > options_.motion.max_yaw_rate * dt + options_.motion.jump_slack_rotation;
+  }
+
+  // One scan while tracking: gated association at the prediction; when that
+  // fails, a weak scan is fused with the prediction, or the scan relocalizes
+  // near it; only when all of that fails is the scan a miss (status 4).
+  void Track(double stamp) {
+    const double dt = std::max(0.0, stamp - motion_.last_stamp());
+    const Pose2 T_pred = motion_.Predict(stamp);
+    const PredictionNoise q = motion_.Noise(stamp);
+    const Eigen::Matrix3d P_pred =
+        P_ + Eigen::Vector3d(q.sigma_xy * q.sigma_xy, q.sigma_xy * q.sigma_xy, q.sigma_theta * q.sigma_theta)
+                 .asDiagonal()
+                 .toDenseMatrix();
+    const Pose2 T_pred_lidar = T_pred * T_vehicle_lidar_;
+    const Eigen::Matrix3d P_pred_lidar = TransformCovariance(P_pred, T_pred, T_vehicle_lidar_);
+    Deskew(stamp);
+    // The gates: the model's uncertainty, and at least the per-scan sigmas
+    // inflated with every missed scan and long gap (as before the model knew it).
     const double inflation = (1.0 + failures_) * std::max(1.0, dt / 0.1);
+    const double sxy = std::max(options_.matching.prediction_sigma_xy * inflation,
+                                std::sqrt(std::max(P_pred_lidar(0, 0), P_pred_lidar(1, 1))));
+    const double sth = std::max(options_.matching.prediction_sigma_theta * inflation, std::sqrt(P_pred_lidar(2, 2)));
     Pose2 T_map_vehicle;
-    bool ok = Solve(T_pred * T_vehicle_lidar_, inflation, &T_map_vehicle);
-    if (ok) {
-      const double dtrans = (T_map_vehicle.translation() - T_pred.translation()).norm();
-      const double drot = std::abs(NormalizeAngle(T_map_vehicle.theta - T_pred.theta));
-      const bool jump = dtrans > options_.motion.max_speed * dt + options_.motion.jump_slack_translation ||
-                        drot > options_.motion.max_yaw_rate * dt + options_.motion.jump_slack_rotation;
-      ok = !jump;
+    Attempt attempt = Solve(T_pred_lidar, sxy, sth, &T_map_vehicle);
+    FailReason reason = ReasonOf(attempt);
+    if (attempt == Attempt::kOk) {
+      if (!IsJump(T_map_vehicle, T_pred, dt)) {
+        Accept(stamp, T_map_vehicle, fix_cov_);
+        return;
+      }
+      reason = FailReason::kJump;
     }
-    if (ok) {
-      Accept(stamp, T_map_vehicle);
+    // A weak scan whose matches agree with a good prediction updates it.
+    const bool weak = attempt == Attempt::kWeakGeometry ||
+                      (attempt == Attempt::kFewMatches &&
+                       static_cast<int>(matches_.size()) >= options_.tracking.fuse_min_matched);
+    if (weak && options_.tracking.fuse_weak && PriorIsGood(stamp, P_pred_lidar) &&
+        Fuse(stamp, T_pred_lidar, P_pred_lidar)) {
       return;
     }
+    // Plenty of detections that do not match where the prediction says: look around it.
+    if (options_.tracking.relocalize && static_cast<int>(points_.size()) >= options_.init.min_reflectors) {
+      const double radius = std::min(options_.tracking.reloc_max_radius,
+                                     options_.tracking.reloc_radius + options_.tracking.reloc_radius_growth * dt);
+      const SearchRegion region{T_pred_lidar.translation(), radius};
+      const InitResult reloc = NavInitializer().Run(points_, &region);
+      if (reloc.outcome == InitOutcome::kLocked) {
+        ClearFix();
+        const Attempt again = Solve(reloc.T_map_lidar, options_.matching.prediction_sigma_xy,
+                                    options_.matching.prediction_sigma_theta, &T_map_vehicle);
+        if (again == Attempt::kOk && !IsJump(T_map_vehicle, T_pred, dt)) {
+          Accept(stamp, T_map_vehicle, fix_cov_);
+          return;
+        }
+        reason = again == Attempt::kOk ? FailReason::kJump : ReasonOf(again);
+      } else if (reloc.outcome == InitOutcome::kAmbiguous) {
+        reason = FailReason::kRelocAmbiguous;
+      }
+    }
+    Miss(stamp, T_pred, P_pred, DetectionReason(reason));
+  }
+
+  void Miss(double stamp, const Pose2& T_pred, const Eigen::Matrix3d& P_pred, FailReason reason) {
+    ClearFix();
     ++failures_;
     result_.T_map_vehicle = T_pred;
-    result_.velocity = twist;
+    result_.velocity = motion_.Twist(stamp);
+    result_.reason = reason;
     if (failures_ >= options_.status.max_consecutive_failures) {
+      // Lost: re-initialize, but keep the motion (it decays) for the de-skew and the coasting pose.
       state_ = TrackState::kLost;
-      lost_pose_ = T_pred;
-      motion_.Reset();  // a stale velocity must not de-skew the re-initialization
+      P_ = P_pred;
       result_.status = NavStatus::kFailure;
     } else {
       result_.status = NavStatus::kMismatch;
     }
   }
 
-  void Initialize(double stamp) {
-    // Only odometry knows the motion here (the pose history is empty).
-    const Eigen::Vector3d twist = motion_.Twist(stamp);
-    points_.clear();
-    for (const Detection& d : detections_) {
-      points_.push_back(options_.motion.deskew == DeskewMode::kPerBeam
-                            ? DeskewToEnd(d.p_lidar, d.time, stamp, twist, T_vehicle_lidar_)
-                            : d.p_lidar);
+  bool PriorIsGood(double stamp, const Eigen::Matrix3d& P_lidar) const {
+    if (!motion_.HasVelocity(stamp)) return false;
+    const double sigma = std::sqrt(std::max(0.0, P_lidar(0, 0) + P_lidar(1, 1)));
+    return sigma <= options_.tracking.fuse_max_prior_sigma;
+  }
+
+  // Fuses matches_ with the prediction. True when the result is consistent
+  // with both (then the result is filled: status 3 within the sigma gate,
+  // else 4 with reason weak_geometry, and the track follows the fused pose).
+  bool Fuse(double stamp, const Pose2& T_pred_lidar, const Eigen::Matrix3d& P_pred_lidar) {
+    BuildObservations();
+    // A reflector hit by one or two beams may be partly hidden (a wall edge, a
+    // door frame): its centre can then be off by up to a radius across the beam,
+    // and that bias repeats scan after scan, so the fusion, which would average
+    // it as noise, gets it as bearing noise up front.
+    for (size_t k = 0; k < observations_.size(); ++k) {
+      if (detections_[matches_[k].detection].num_beams <= 2) {
+        obs_sigma_bearing_[k] = std::hypot(obs_sigma_bearing_[k], 0.5 * reflector_radius_ / std::max(0.1, observations_[k].range));
+      }
     }
+    FusionResult f;
+    if (FusePoseWithPrior(observations_.data(), obs_sigma_range_.data(), obs_sigma_bearing_.data(),
+                          static_cast<int>(observations_.size()), T_pred_lidar, P_pred_lidar, options_.refinement,
+                          &f) != SolveStatus::kOk) {
+      return false;
+    }
+    if (!(f.innovation <= options_.tracking.fuse_max_innovation) ||
+        !(f.max_residual <= options_.tracking.fuse_max_residual) || !(f.rms <= options_.status.normal_rms)) {
+      return false;
+    }
+    // Residuals larger than their noise model scale the covariance up (2 per observation).
+    f.covariance *= std::max(1.0, f.chi2 / (2.0 * static_cast<double>(observations_.size())));
+    const Pose2 T_map_vehicle = f.T_map_lidar * T_lidar_vehicle_;
+    const Eigen::Matrix3d cov_vehicle = TransformCovariance(f.covariance, f.T_map_lidar, T_lidar_vehicle_);
+    FillAssociations(f.T_map_lidar);
+    result_.matched = static_cast<int>(matches_.size());
+    result_.rms = f.rms;
+    result_.geometry = Geometry::kCollinear;
+    result_.has_covariance = true;
+    result_.covariance = cov_vehicle;
+    const double sigma = std::sqrt(std::max(0.0, f.covariance(0, 0) + f.covariance(1, 1)));
+    if (sigma <= options_.tracking.fuse_max_position_sigma) {
+      Accept(stamp, T_map_vehicle, cov_vehicle);  // kCollinear caps it at status 3
+      return true;
+    }
+    // Consistent but not certain enough to report: the track follows it, the scan is status 4.
+    motion_.AddPose(stamp, T_map_vehicle);
+    P_ = cov_vehicle;
+    result_.T_map_vehicle = T_map_vehicle;
+    result_.velocity = motion_.Twist(stamp);
+    result_.status = NavStatus::kMismatch;
+    result_.reason = FailReason::kWeakGeometry;
+    return true;
+  }
+
+  Initializer& NavInitializer() { return global_initializer_ ? *global_initializer_ : initializer_; }
+
+  void Initialize(double stamp) {
+    Deskew(stamp);  // the odometry's or the decaying last motion; zero before the first fix
     // First initialization: the initialization map (SORLA's workflow), then the
-    // whole navigation map. Lost: the whole navigation map (global).
+    // whole navigation map. Lost: near the coasting pose, then the whole navigation map.
     InitResult init;
     bool from_init_map = false;
-    if (state_ == TrackState::kUninitialized || !global_initializer_) {
+    const bool lost = state_ == TrackState::kLost;
+    // A lost track's pose is too stale to narrow the search: in a regular layout
+    // a region around it can hold a shifted constellation and not the true one
+    // (measured in the recovery scenario: a 3 m alias). Lost means global.
+    const Pose2 T_coast = lost && motion_.has_pose() ? motion_.Predict(stamp) : Pose2();
+    if (!lost || !global_initializer_) {
       init = initializer_.Run(points_);
-      from_init_map = has_init_map_;
+      from_init_map = has_init_map_ && !lost;
     }
     if (init.outcome != InitOutcome::kLocked && global_initializer_) {
       init = global_initializer_->Run(points_);
       from_init_map = false;
     }
-    last_init_ = init.outcome;
+    FailReason reason = init.outcome == InitOutcome::kAmbiguous   ? FailReason::kInitAmbiguous
+                        : init.outcome == InitOutcome::kNoHypothesis ? FailReason::kInitNoHypothesis
+                                                                     : FailReason::kFewDetections;
     if (init.outcome == InitOutcome::kLocked) {
       Pose2 T_map_vehicle;
-      bool ok = Solve(init.T_map_lidar, 1.0, &T_map_vehicle);
+      const Attempt attempt = Solve(init.T_map_lidar, options_.matching.prediction_sigma_xy,
+                                    options_.matching.prediction_sigma_theta, &T_map_vehicle);
+      bool ok = attempt == Attempt::kOk;
+      Eigen::Matrix3d cov = fix_cov_;
       if (!ok && from_init_map && init.rms <= options_.status.normal_rms) {
         // A separate initialization map whose reflectors the navigation map
         // does not hold: the initialization fit is the fix.
+        ClearFix();
         T_map_vehicle = init.T_map_lidar * T_lidar_vehicle_;
         result_.matched = init.inliers;
         result_.rms = init.rms;
         result_.geometry = Geometry::kGood;
+        const double s = std::max(init.rms, options_.refinement.sigma_range);
+        cov = Eigen::Vector3d(s * s, s * s, 1e-4).asDiagonal();
         ok = true;
       }
       if (ok) {
-        motion_.Reset();
+        motion_.Reset(/*carry_velocity=*/true);
         failures_ = 0;
-        lost_tentative_ = state_ == TrackState::kLost;
+        lost_tentative_ = lost;
         state_ = TrackState::kTracking;
-        Accept(stamp, T_map_vehicle);
+        Accept(stamp, T_map_vehicle, cov);
         return;
       }
+      reason = ReasonOf(attempt);
     }
-    result_.matched = 0;
-    result_.rms = 0.0;
-    associations_.clear();
-    result_.velocity.setZero();
-    if (state_ == TrackState::kLost) {
+    ClearFix();
+    result_.reason = DetectionReason(reason);
+    if (lost) {
       result_.status = NavStatus::kFailure;
-      result_.T_map_vehicle = lost_pose_;
+      result_.T_map_vehicle = motion_.has_pose() ? T_coast : Pose2();
+      result_.velocity = motion_.Twist(stamp);
     } else {
       result_.status = NavStatus::kNotLocalized;
       result_.T_map_vehicle = Pose2();
+      result_.velocity.setZero();
     }
   }
 
-  void Accept(double stamp, const Pose2& T_map_vehicle) {
+  void Accept(double stamp, const Pose2& T_map_vehicle, const Eigen::Matrix3d& cov_vehicle) {
     const bool tentative = !motion_.HasVelocity(stamp) && result_.rms > options_.init.max_tentative_rms;
     const NavStatus before = state_ == TrackState::kLost || lost_tentative_ ? NavStatus::kFailure
                                                                             : NavStatus::kNotLocalized;
     motion_.AddPose(stamp, T_map_vehicle);
+    P_ = cov_vehicle;
     failures_ = 0;
     result_.T_map_vehicle = T_map_vehicle;
     result_.velocity = motion_.Twist(stamp);
@@ -230,22 +399,24 @@ class LocalizerImpl final : public Localizer {
                                                       : NavStatus::kNormal;
     if (result_.geometry == Geometry::kCollinear) status = NavStatus::kNormal;
     result_.status = tentative ? before : status;
+    if (tentative) result_.reason = FailReason::kTentative;
     lost_tentative_ = tentative && before == NavStatus::kFailure;
   }
 
-  // Associates points_ around the LiDAR pose guess, solves, fills the result's
-  // matched/rms/covariance/associations. False when there is no acceptable fix.
-  bool Solve(const Pose2& T_guess, double inflation, Pose2* T_map_vehicle) {
+  // Associates points_ around the LiDAR pose guess (gates from sxy / sth on the
+  // first round, the per-scan sigmas after), solves, and fills the result's
+  // matched/rms/covariance/associations and fix_cov_ on kOk.
+  Attempt Solve(const Pose2& T_guess, double sxy, double sth, Pose2* T_map_vehicle) {
     Pose2 T = T_guess;
     double rms = 0.0;
     for (int it = 0; it < options_.matching.iterations; ++it) {
-      matcher_.Associate(points_, T, it == 0 ? inflation : 1.0, &matches_);
-      if (static_cast<int>(matches_.size()) < options_.matching.min_matched) return false;
-      pairs_.clear();
-      for (const Match& m : matches_) pairs_.push_back(PointPair{points_[m.detection], nav_index_.point(m.map_index), 1.0});
-      Pose2 T_new = T;
-      if (SolveRigid2D(pairs_.data(), static_cast<int>(pairs_.size()), &T_new, &rms) != SolveStatus::kOk) return false;
-      T = T_new;
+      if (it == 0) {
+        matcher_.AssociateWithSigma(points_, T, sxy, sth, &matches_);
+      } else {
+        matcher_.Associate(points_, T, 1.0, &matches_);
+      }
+      if (static_cast<int>(matches_.size()) < options_.matching.min_matched) return Attempt::kFewMatches;
+      if (!SolvePairs(&T, &rms)) return Attempt::kWeakGeometry;
     }
     // Drop the worst match while its residual is implausible and enough remain.
     for (int k = 0; k < options_.matching.max_outliers &&
@@ -262,22 +433,19 @@ class LocalizerImpl final : public Localizer {
       }
       if (worst < 0) break;
       matches_.erase(matches_.begin() + worst);
-      pairs_.clear();
-      for (const Match& m : matches_) pairs_.push_back(PointPair{points_[m.detection], nav_index_.point(m.map_index), 1.0});
-      Pose2 T_new = T;
-      if (SolveRigid2D(pairs_.data(), static_cast<int>(pairs_.size()), &T_new, &rms) != SolveStatus::kOk) return false;
-      T = T_new;
+      if (!SolvePairs(&T, &rms)) return Attempt::kWeakGeometry;
     }
     matched_points_.clear();
     for (const Match& m : matches_) matched_points_.push_back(nav_index_.point(m.map_index));
     const Geometry geometry = ClassifyGeometry(matched_points_.data(), static_cast<int>(matched_points_.size()), kMinSpread);
-    if (geometry == Geometry::kCoincident || geometry == Geometry::kTwoPoints) return false;
+    if (geometry == Geometry::kCoincident || geometry == Geometry::kTwoPoints) return Attempt::kWeakGeometry;
+    const double fallback_sigma = std::max(rms, options_.refinement.sigma_range);
+    Eigen::Matrix3d cov_lidar = Eigen::Vector3d(fallback_sigma * fallback_sigma, fallback_sigma * fallback_sigma,
+                                                options_.matching.prediction_sigma_theta *
+                                                    options_.matching.prediction_sigma_theta)
+                                    .asDiagonal();
     if (options_.solve.method == SolveMethod::kSvdGaussNewton) {
-      observations_.clear();
-      for (const Match& m : matches_) {
-        const Eigen::Vector2d& p = points_[m.detection];
-        observations_.push_back(RangeBearing{nav_index_.point(m.map_index), p.norm(), std::atan2(p.y(), p.x())});
-      }
+      BuildObservations();
       Pose2 T_gn = T;
       Eigen::Matrix3d cov;
       double rms_gn = 0.0;
@@ -287,51 +455,78 @@ class LocalizerImpl final : public Localizer {
         T = T_gn;
         rms = rms_gn;
         result_.has_covariance = true;
-        result_.covariance = VehicleCovariance(cov, T, T_lidar_vehicle_);
-        if (!(PositionSigma(T, rms) <= options_.status.max_position_sigma)) return false;
+        result_.covariance = TransformCovariance(cov, T, T_lidar_vehicle_);
+        cov_lidar = HonestCovariance(T, rms);
+        const double sigma = std::sqrt(std::max(0.0, cov_lidar(0, 0) + cov_lidar(1, 1)));
+        if (!(sigma <= options_.status.max_position_sigma)) return Attempt::kWeakGeometry;
       }
     }
-    if (!(rms <= options_.status.normal_rms) || !T.allFinite()) return false;
+    if (!(rms <= options_.status.normal_rms) || !T.allFinite()) return Attempt::kRms;
+    FillAssociations(T);
+    result_.matched = static_cast<int>(matches_.size());
+    result_.rms = rms;
+    result_.geometry = geometry;
+    fix_cov_ = TransformCovariance(cov_lidar, T, T_lidar_vehicle_);
+    *T_map_vehicle = T * T_lidar_vehicle_;
+    return Attempt::kOk;
+  }
+
+  // SVD pose of the current matches_ from *T; false when the solve fails.
+  bool SolvePairs(Pose2* T, double* rms) {
+    pairs_.clear();
+    for (const Match& m : matches_) pairs_.push_back(PointPair{points_[m.detection], nav_index_.point(m.map_index), 1.0});
+    Pose2 T_new = *T;
+    if (SolveRigid2D(pairs_.data(), static_cast<int>(pairs_.size()), &T_new, rms) != SolveStatus::kOk) return false;
+    *T = T_new;
+    return true;
+  }
+
+  void FillAssociations(const Pose2& T_map_lidar) {
     associations_.clear();
     for (const Match& m : matches_) {
       Association a;
       a.detection = m.detection;
       a.map_index = m.map_index;
       a.map_id = nav_map_.reflectors[m.map_index].id;
-      a.residual = (T * points_[m.detection] - nav_index_.point(m.map_index)).norm();
+      a.residual = (T_map_lidar * points_[m.detection] - nav_index_.point(m.map_index)).norm();
       associations_.push_back(a);
     }
-    result_.matched = static_cast<int>(matches_.size());
-    result_.rms = rms;
-    result_.geometry = geometry;
-    *T_map_vehicle = T * T_lidar_vehicle_;
-    return true;
   }
 
-  // Position 1-sigma of the LiDAR for the matched observations, m. Unlike the
-  // Gauss-Newton covariance it gives each detection its own bearing noise: a
-  // reflector only one or two beams wide has its bearing quantised to the beam
-  // (uniform over a step: step / sqrt(12)) and its range by the radius. Residuals larger than the range
-  // noise scale it up.
-  double PositionSigma(const Pose2& T_map_lidar, double rms) const {
+  // observations_ (range/bearing of matches_) with each detection's own noise:
+  // a reflector only one or two beams wide has its bearing quantised to the
+  // beam (uniform over a step: step / sqrt(12)) and, as the hit point may lie
+  // anywhere on the cylinder's front, its range uncertain by ~R/2.
+  void BuildObservations() {
+    observations_.clear();
+    obs_sigma_range_.clear();
+    obs_sigma_bearing_.clear();
+    for (const Match& m : matches_) {
+      const Eigen::Vector2d& p = points_[m.detection];
+      observations_.push_back(RangeBearing{nav_index_.point(m.map_index), p.norm(), std::atan2(p.y(), p.x())});
+      const Detection& d = detections_[m.detection];
+      const double quantisation = beam_step_ / std::sqrt(12.0) / std::max(1, d.num_beams);
+      obs_sigma_bearing_.push_back(std::hypot(options_.refinement.sigma_bearing, quantisation));
+      obs_sigma_range_.push_back(d.num_beams <= 2 ? std::hypot(options_.refinement.sigma_range, 0.5 * reflector_radius_)
+                                                  : options_.refinement.sigma_range);
+    }
+  }
+
+  // Covariance of T_map_lidar for the matched observations (BuildObservations'
+  // noise), scaled up when the residuals are larger than the range noise.
+  Eigen::Matrix3d HonestCovariance(const Pose2& T_map_lidar, double rms) const {
     Eigen::Matrix3d info = Eigen::Matrix3d::Zero();
     GaussNewtonOptions gn = options_.refinement;
-    for (size_t k = 0; k < matches_.size(); ++k) {
-      const Detection& d = detections_[matches_[k].detection];
-      const double quantisation = beam_step_ / std::sqrt(12.0) / std::max(1, d.num_beams);
-      gn.sigma_bearing = std::hypot(options_.refinement.sigma_bearing, quantisation);
-      // With one or two beams the hit point may lie anywhere on the front of
-      // the cylinder, so the radius compensation is uncertain by ~R/2.
-      gn.sigma_range = d.num_beams <= 2 ? std::hypot(options_.refinement.sigma_range, 0.5 * reflector_radius_)
-                                        : options_.refinement.sigma_range;
+    for (size_t k = 0; k < observations_.size(); ++k) {
+      gn.sigma_bearing = obs_sigma_bearing_[k];
+      gn.sigma_range = obs_sigma_range_[k];
       Eigen::Vector2d r;
       Eigen::Matrix<double, 2, 3> J;
       if (RangeBearingResidual(observations_[k], T_map_lidar, gn, &r, &J)) info += J.transpose() * J;
     }
-    const Eigen::Matrix2d cov_xy = info.inverse().topLeftCorner<2, 2>();
     const double scale = std::max(1.0, rms / options_.refinement.sigma_range);
-    const double sigma = std::sqrt(std::max(0.0, cov_xy.trace())) * scale;
-    return std::isfinite(sigma) ? sigma : std::numeric_limits<double>::infinity();
+    const Eigen::Matrix3d cov = info.inverse() * (scale * scale);
+    return cov.allFinite() ? cov : Eigen::Matrix3d::Identity() * std::numeric_limits<double>::infinity();
   }
 
   const LocalizerOptions options_;
@@ -350,8 +545,9 @@ class LocalizerImpl final : public Localizer {
   bool lost_tentative_ = false;  // tracking again after status 5, but not confirmed yet
   double beam_step_ = 0.0;  // rad, |angle_increment| of the current scan
   const double reflector_radius_ = options_.extraction.reflector_radius;  // m
-  Pose2 lost_pose_;
-  InitOutcome last_init_ = InitOutcome::kNoHypothesis;
+  // Covariance of the track's last pose (T_map_vehicle: x, y, theta), and of the last solved fix.
+  Eigen::Matrix3d P_ = Eigen::Matrix3d::Identity() * 1e-4;
+  Eigen::Matrix3d fix_cov_ = Eigen::Matrix3d::Identity() * 1e-4;
   LocalizationResult result_;
   std::vector<Detection> detections_;
   std::vector<Association> associations_;
@@ -359,6 +555,8 @@ class LocalizerImpl final : public Localizer {
   std::vector<Match> matches_;
   std::vector<PointPair> pairs_;
   std::vector<RangeBearing> observations_;
+  std::vector<double> obs_sigma_range_;    // m, per observation
+  std::vector<double> obs_sigma_bearing_;  // rad, per observation
   std::vector<Eigen::Vector2d> matched_points_;
 };
 

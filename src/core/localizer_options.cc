@@ -66,6 +66,20 @@ Status MotionOptions::Validate() const {
   REFLO_REQUIRE(NonNegative(jump_slack_translation), "motion.jump_slack_translation", ">= 0 m",
                 jump_slack_translation);
   REFLO_REQUIRE(NonNegative(jump_slack_rotation), "motion.jump_slack_rotation", ">= 0 rad", jump_slack_rotation);
+  REFLO_REQUIRE(accel_history >= 4 && accel_history <= 16, "motion.accel_history", "in [4, 16]", accel_history);
+  REFLO_REQUIRE(NonNegative(min_yaw_accel), "motion.min_yaw_accel", ">= 0 rad/s^2", min_yaw_accel);
+  REFLO_REQUIRE(NonNegative(min_accel), "motion.min_accel", ">= 0 m/s^2", min_accel);
+  REFLO_REQUIRE(Positive(accel_significance), "motion.accel_significance", "> 0", accel_significance);
+  REFLO_REQUIRE(NonNegative(accel_horizon), "motion.accel_horizon", ">= 0 s", accel_horizon);
+  REFLO_REQUIRE(NonNegative(coast_delay), "motion.coast_delay", ">= 0 s", coast_delay);
+  REFLO_REQUIRE(Positive(coast_time_constant), "motion.coast_time_constant", "> 0 s", coast_time_constant);
+  REFLO_REQUIRE(NonNegative(sigma_velocity), "motion.sigma_velocity", ">= 0 m/s", sigma_velocity);
+  REFLO_REQUIRE(NonNegative(sigma_yaw_rate), "motion.sigma_yaw_rate", ">= 0 rad/s", sigma_yaw_rate);
+  REFLO_REQUIRE(NonNegative(sigma_accel), "motion.sigma_accel", ">= 0 m/s^2", sigma_accel);
+  REFLO_REQUIRE(NonNegative(sigma_yaw_accel), "motion.sigma_yaw_accel", ">= 0 rad/s^2", sigma_yaw_accel);
+  REFLO_REQUIRE(NonNegative(accel_uncertainty), "motion.accel_uncertainty", ">= 0", accel_uncertainty);
+  REFLO_REQUIRE(NonNegative(sigma_odom_velocity), "motion.sigma_odom_velocity", ">= 0 m/s", sigma_odom_velocity);
+  REFLO_REQUIRE(NonNegative(sigma_odom_yaw_rate), "motion.sigma_odom_yaw_rate", ">= 0 rad/s", sigma_odom_yaw_rate);
   return Status::Ok();
 }
 
@@ -81,6 +95,20 @@ Status StatusOptions::Validate() const {
   return Status::Ok();
 }
 
+Status TrackingOptions::Validate() const {
+  REFLO_REQUIRE(NonNegative(reloc_radius), "tracking.reloc_radius", ">= 0 m", reloc_radius);
+  REFLO_REQUIRE(NonNegative(reloc_radius_growth), "tracking.reloc_radius_growth", ">= 0 m/s", reloc_radius_growth);
+  REFLO_REQUIRE(std::isfinite(reloc_max_radius) && reloc_max_radius >= reloc_radius, "tracking.reloc_max_radius",
+                ">= tracking.reloc_radius", reloc_max_radius);
+  REFLO_REQUIRE(fuse_min_matched >= 2, "tracking.fuse_min_matched", ">= 2", fuse_min_matched);
+  REFLO_REQUIRE(Positive(fuse_max_prior_sigma), "tracking.fuse_max_prior_sigma", "> 0 m", fuse_max_prior_sigma);
+  REFLO_REQUIRE(Positive(fuse_max_position_sigma), "tracking.fuse_max_position_sigma", "> 0 m",
+                fuse_max_position_sigma);
+  REFLO_REQUIRE(Positive(fuse_max_innovation), "tracking.fuse_max_innovation", "> 0", fuse_max_innovation);
+  REFLO_REQUIRE(Positive(fuse_max_residual), "tracking.fuse_max_residual", "> 0 sigma", fuse_max_residual);
+  return Status::Ok();
+}
+
 Status SolveOptions::Validate() const {
   if (method != SolveMethod::kSvd && method != SolveMethod::kSvdGaussNewton) {
     return Status::InvalidInput("option solve.method is not a known method");
@@ -90,7 +118,7 @@ Status SolveOptions::Validate() const {
 
 Status LocalizerOptions::Validate() const {
   const Status parts[] = {extraction.Validate(), init.Validate(),   motion.Validate(), matching.Validate(),
-                          solve.Validate(),      refinement.Validate(), status.Validate()};
+                          solve.Validate(),      refinement.Validate(), status.Validate(), tracking.Validate()};
   for (const Status& s : parts) {
     if (!s.ok()) return s;
   }

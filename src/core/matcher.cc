@@ -30,17 +30,33 @@ void NavigationMatcher::Associate(const std::vector<Eigen::Vector2d>& p_lidar, c
   if (options_.method == AssociationMethod::kPaperWeight) {
     AssociatePaper(p_lidar, T_map_lidar, inflation, matches);
   } else {
-    AssociateGnn(p_lidar, T_map_lidar, inflation, matches);
+    AssociateGnn(p_lidar, T_map_lidar, options_.prediction_sigma_xy * inflation,
+                 options_.prediction_sigma_theta * inflation, matches);
+  }
+}
+
+void NavigationMatcher::AssociateWithSigma(const std::vector<Eigen::Vector2d>& p_lidar, const Pose2& T_map_lidar,
+                                           double sigma_xy, double sigma_theta, std::vector<Match>* matches) {
+  matches->clear();
+  if (!T_map_lidar.allFinite() || index_->size() == 0) return;
+  const double sxy = std::isfinite(sigma_xy) ? std::max(options_.prediction_sigma_xy, sigma_xy)
+                                             : options_.prediction_sigma_xy;
+  const double sth = std::isfinite(sigma_theta) ? std::max(options_.prediction_sigma_theta, sigma_theta)
+                                                : options_.prediction_sigma_theta;
+  if (options_.method == AssociationMethod::kPaperWeight) {
+    const double rxy = options_.prediction_sigma_xy > 0.0 ? sxy / options_.prediction_sigma_xy : 1.0;
+    const double rth = options_.prediction_sigma_theta > 0.0 ? sth / options_.prediction_sigma_theta : 1.0;
+    AssociatePaper(p_lidar, T_map_lidar, std::max({1.0, rxy, rth}), matches);
+  } else {
+    AssociateGnn(p_lidar, T_map_lidar, sxy, sth, matches);
   }
 }
 
 void NavigationMatcher::AssociateGnn(const std::vector<Eigen::Vector2d>& p_lidar, const Pose2& T_map_lidar,
-                                     double inflation, std::vector<Match>* matches) {
+                                     double sxy, double sth, std::vector<Match>* matches) {
   rows_.clear();
   columns_.clear();
   sigma2_.clear();
-  const double sxy = options_.prediction_sigma_xy * inflation;
-  const double sth = options_.prediction_sigma_theta * inflation;
   // Rows: detections inside (d_near, d_far); columns: the union of their gated reflectors.
   for (int i = 0; i < static_cast<int>(p_lidar.size()) && static_cast<int>(rows_.size()) < max_detections_; ++i) {
     const double r = p_lidar[i].norm();

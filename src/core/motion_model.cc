@@ -1,6 +1,8 @@
 #include "reflo/core/motion_model.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace reflo {
 namespace {
@@ -39,9 +41,17 @@ Eigen::Vector3d LogSE2(const Pose2& T) {
 
 MotionModel::MotionModel(const MotionOptions& options) : options_(options) {}
 
-void MotionModel::Reset() {
+void MotionModel::Reset(bool carry_velocity) {
+  if (carry_velocity && num_poses_ >= 2 && kin_.valid) {
+    carried_twist_ = HistoryTwist(pose_stamps_[pose_head_], /*with_accel=*/true);
+    carried_stamp_ = pose_stamps_[pose_head_];
+    has_carried_ = true;
+  } else if (!carry_velocity) {
+    has_carried_ = false;
+  }
   num_poses_ = 0;
   pose_head_ = 0;
+  kin_ = Kinematics();
 }
 
 double MotionModel::last_stamp() const { return num_poses_ ? pose_stamps_[pose_head_] : 0.0; }
@@ -52,13 +62,16 @@ void MotionModel::AddPose(double stamp, const Pose2& T) {
     // Same or older stamp: replace the newest rather than divide by a zero interval.
     poses_[pose_head_] = T;
     pose_stamps_[pose_head_] = stamp;
+    Fit();
     return;
   }
-  if (num_poses_ > 0 && stamp - pose_stamps_[pose_head_] > options_.max_history_gap) Reset();
+  if (num_poses_ > 0 && stamp - pose_stamps_[pose_head_] > options_.max_history_gap) Reset(/*carry_velocity=*/true);
   pose_head_ = (pose_head_ + 1) % kMaxPoses;
   poses_[pose_head_] = T;
   pose_stamps_[pose_head_] = stamp;
   if (num_poses_ < kMaxPoses) ++num_poses_;
+  if (num_poses_ >= 2) has_carried_ = false;  // measured again
+  Fit();
 }
 
 void MotionModel::AddOdometry(const OdomSample& s) {
@@ -69,13 +82,86 @@ void MotionModel::AddOdometry(const OdomSample& s) {
   if (num_odom_ < kMaxOdom) ++num_odom_;
 }
 
-Eigen::Vector3d MotionModel::HistoryTwist() const {
+namespace {
+
+// Least-squares line y = a + b (t - t_mean) through (t_k, y_k); se: the
+// standard error of b (infinite with fewer than 3 points).
+void FitLine(const double* t, const double* y, int n, double* slope, double* se) {
+  double tm = 0.0, ym = 0.0;
+  for (int k = 0; k < n; ++k) {
+    tm += t[k];
+    ym += y[k];
+  }
+  tm /= n;
+  ym /= n;
+  double stt = 0.0, sty = 0.0;
+  for (int k = 0; k < n; ++k) {
+    stt += (t[k] - tm) * (t[k] - tm);
+    sty += (t[k] - tm) * (y[k] - ym);
+  }
+  *slope = stt > 0.0 ? sty / stt : 0.0;
+  *se = std::numeric_limits<double>::infinity();
+  if (n < 3 || !(stt > 0.0)) return;
+  double ss = 0.0;
+  for (int k = 0; k < n; ++k) {
+    const double r = y[k] - ym - *slope * (t[k] - tm);
+    ss += r * r;
+  }
+  *se = std::sqrt(ss / (n - 2) / stt);
+}
+
+}  // namespace
+
+void MotionModel::Fit() {
+  kin_ = Kinematics();
+  // The paper's twist: the mean over the last `history` poses, at the middle of that span.
   const int n = std::min(num_poses_, std::max(2, options_.history));
-  if (n < 2) return Eigen::Vector3d::Zero();
+  if (n < 2) return;
   const int oldest = (pose_head_ - (n - 1) + kMaxPoses) % kMaxPoses;
-  const double dt = pose_stamps_[pose_head_] - pose_stamps_[oldest];
-  if (!(dt > 0.0)) return Eigen::Vector3d::Zero();
-  return LogSE2(poses_[oldest].inverse() * poses_[pose_head_]) / dt;
+  const double span = pose_stamps_[pose_head_] - pose_stamps_[oldest];
+  if (!(span > 0.0)) return;
+  kin_.valid = true;
+  kin_.twist = LogSE2(poses_[oldest].inverse() * poses_[pose_head_]) / span;
+  kin_.t_ref = 0.5 * (pose_stamps_[oldest] + pose_stamps_[pose_head_]);
+  // Accelerations: a line through the per-interval twists of the last accel_history poses.
+  const int na = std::min(num_poses_, options_.accel_history);
+  if (na < 4) return;
+  std::array<double, kMaxPoses> t{}, v{}, w{};
+  int m = 0;
+  for (int k = na - 1; k >= 1; --k) {
+    const int a = (pose_head_ - k + kMaxPoses) % kMaxPoses;
+    const int b = (a + 1) % kMaxPoses;
+    const double dt = pose_stamps_[b] - pose_stamps_[a];
+    if (!(dt > 0.0)) continue;
+    const Eigen::Vector3d xi = LogSE2(poses_[a].inverse() * poses_[b]) / dt;
+    t[m] = 0.5 * (pose_stamps_[a] + pose_stamps_[b]);
+    v[m] = xi.x();
+    w[m] = xi.z();
+    ++m;
+  }
+  if (m < 3) return;
+  double slope = 0.0, se = 0.0;
+  FitLine(t.data(), w.data(), m, &slope, &se);
+  if (std::abs(slope) > std::max(options_.min_yaw_accel, options_.accel_significance * se)) kin_.yaw_accel = slope;
+  FitLine(t.data(), v.data(), m, &slope, &se);
+  if (std::abs(slope) > std::max(options_.min_accel, options_.accel_significance * se)) kin_.accel = slope;
+}
+
+double MotionModel::Decay(double t) const {
+  const double t_fix = num_poses_ >= 2 || !has_carried_ ? pose_stamps_[pose_head_] : carried_stamp_;
+  const double coast = t - t_fix - options_.coast_delay;
+  return coast > 0.0 ? std::exp(-coast / options_.coast_time_constant) : 1.0;
+}
+
+Eigen::Vector3d MotionModel::HistoryTwist(double t, bool with_accel) const {
+  if (kin_.valid) {
+    const double tau =
+        with_accel ? std::min(t, pose_stamps_[pose_head_] + options_.accel_horizon) - kin_.t_ref : 0.0;
+    const Eigen::Vector3d tw = kin_.twist + Eigen::Vector3d(kin_.accel * tau, 0.0, kin_.yaw_accel * tau);
+    return tw * Decay(t);
+  }
+  if (has_carried_) return carried_twist_ * Decay(t);
+  return Eigen::Vector3d::Zero();
 }
 
 bool MotionModel::OdometryCovers(double t0, double t1) const {
@@ -93,7 +179,11 @@ Eigen::Vector3d MotionModel::Twist(double t) const {
       if (s.stamp <= t || k == num_odom_ - 1) return {s.v, 0.0, s.omega};
     }
   }
-  return HistoryTwist();
+  return HistoryTwist(t, /*with_accel=*/true);
+}
+
+Eigen::Vector3d MotionModel::DeskewTwist(double t) const {
+  return OdometryCovers(t, t) ? Twist(t) : HistoryTwist(t, /*with_accel=*/false);
 }
 
 Pose2 MotionModel::Predict(double t) const {
@@ -118,7 +208,36 @@ Pose2 MotionModel::Predict(double t) const {
     }
     return T;
   }
-  return T0 * ExpSE2(HistoryTwist(), t - t0);
+  const bool varying = kin_.accel != 0.0 || kin_.yaw_accel != 0.0 || Decay(t) < 1.0;
+  if (!varying) return T0 * ExpSE2(HistoryTwist(t, true), t - t0);
+  // A twist that changes along the interval: midpoint steps of at most 10 ms.
+  const int steps = std::clamp(static_cast<int>(std::ceil((t - t0) / 0.01)), 1, 64);
+  const double h = (t - t0) / steps;
+  Pose2 T = T0;
+  for (int k = 0; k < steps; ++k) T = T * ExpSE2(HistoryTwist(t0 + (k + 0.5) * h, true), h);
+  return T;
+}
+
+PredictionNoise MotionModel::Noise(double t) const {
+  PredictionNoise n;
+  if (num_poses_ == 0) return n;
+  const double t0 = pose_stamps_[pose_head_];
+  const double dt = std::max(0.0, t - t0);
+  const double speed = std::abs(Twist(t).x());
+  if (OdometryCovers(t0, t)) {
+    n.sigma_theta = options_.sigma_odom_yaw_rate * dt;
+    n.sigma_xy = options_.sigma_odom_velocity * dt + speed * dt * n.sigma_theta;
+    return n;
+  }
+  const double yaw_accel = options_.sigma_yaw_accel + options_.accel_uncertainty * std::abs(kin_.yaw_accel);
+  const double accel = options_.sigma_accel + options_.accel_uncertainty * std::abs(kin_.accel);
+  // Without a measured velocity the vehicle may move at any speed it can reach.
+  const double sigma_v = HasVelocity(t) ? options_.sigma_velocity
+                         : has_carried_ ? options_.sigma_velocity + std::abs(carried_twist_.x()) * (1.0 - Decay(t))
+                                        : options_.max_speed / 3.0;
+  n.sigma_theta = options_.sigma_yaw_rate * dt + 0.5 * yaw_accel * dt * dt;
+  n.sigma_xy = sigma_v * dt + 0.5 * accel * dt * dt + speed * dt * n.sigma_theta;
+  return n;
 }
 
 Eigen::Vector2d DeskewToEnd(const Eigen::Vector2d& p_lidar, double t_beam, double t_end,

@@ -1,6 +1,10 @@
 #include "reflo/core/motion_model.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -35,13 +39,88 @@ TEST(MotionModelTest, ConstantTwistIsPredictedExactly) {
   EXPECT_NEAR(got.theta, want.theta, 1e-9);
 }
 
-TEST(MotionModelTest, GapResetsVelocity) {
-  MotionModel m;
+TEST(MotionModelTest, GapCarriesADecayingVelocityUntilMeasuredAgain) {
+  MotionOptions o;  // coast_delay 0.5 s, coast_time_constant 2 s
+  MotionModel m(o);
   m.AddPose(1.0, Pose2(0, 0, 0));
-  m.AddPose(1.05, Pose2(0.1, 0, 0));
-  EXPECT_GT(m.Twist(1.1).x(), 1.0);
-  m.AddPose(5.0, Pose2(0.2, 0, 0));  // longer than max_history_gap
-  EXPECT_EQ(m.Twist(5.05).norm(), 0.0);
+  m.AddPose(1.05, Pose2(0.1, 0, 0));  // 2 m/s
+  EXPECT_NEAR(m.Twist(1.1).x(), 2.0, 1e-9);
+  EXPECT_NEAR(m.Twist(1.55).x(), 2.0, 1e-9);  // held for coast_delay
+  EXPECT_NEAR(m.Twist(3.55).x(), 2.0 * std::exp(-1.0), 1e-9);
+  m.AddPose(5.0, Pose2(0.2, 0, 0));  // longer than max_history_gap: the velocity is carried, not zeroed
+  EXPECT_FALSE(m.HasVelocity(5.05));
+  EXPECT_NEAR(m.Twist(5.05).x(), 2.0 * std::exp(-(5.05 - 1.05 - 0.5) / 2.0), 1e-9);
+  m.AddPose(5.05, Pose2(0.25, 0, 0));  // two new poses measure it again: 1 m/s
+  EXPECT_TRUE(m.HasVelocity(5.1));
+  EXPECT_NEAR(m.Twist(5.1).x(), 1.0, 1e-9);
+  m.Reset();  // a plain reset forgets it
+  m.AddPose(6.0, Pose2(0.3, 0, 0));
+  EXPECT_EQ(m.Twist(6.05).norm(), 0.0);
+}
+
+// Poses of a vehicle at 2.6 m/s entering a corner with the yaw rate rising
+// 0 -> 1.4 rad/s over 0.3 s, one every 0.05 s, heading noise sigma_theta.
+std::vector<std::pair<double, Pose2>> RampPoses(double sigma_theta, unsigned seed) {
+  std::vector<std::pair<double, Pose2>> out;
+  std::srand(seed);
+  Pose2 T(0, 0, 0);
+  const double h = 0.001;
+  for (int k = 0; k <= 400; ++k) {
+    const double t = k * h;
+    const double omega = std::clamp((t - 0.1) / 0.3, 0.0, 1.0) * 1.4;
+    if (k % 50 == 0) {
+      const double n = sigma_theta * ((std::rand() / double(RAND_MAX)) * 2.0 - 1.0) * std::sqrt(3.0);
+      out.push_back({t, Pose2(T.x, T.y, T.theta + n)});
+    }
+    T = T * ExpSE2({2.6, 0.0, omega}, h);
+  }
+  return out;
+}
+
+TEST(MotionModelTest, YawRampIsPredictedWithItsAcceleration) {
+  // The truth at 0.35 s (inside the ramp) against predictions from the poses up to 0.30 s.
+  const auto exact = RampPoses(0.0, 1);
+  MotionOptions o;
+  o.prediction = PredictionSource::kPoseHistory;
+  o.min_yaw_accel = 1e9;  // the paper's constant velocity, for comparison
+  MotionModel cv(o);
+  MotionModel ca{MotionOptions()};
+  for (int k = 0; k <= 6; ++k) {
+    cv.AddPose(exact[k].first, exact[k].second);
+    ca.AddPose(exact[k].first, exact[k].second);
+  }
+  const Pose2& truth = exact[7].second;
+  const double err_cv = std::abs(NormalizeAngle(cv.Predict(exact[7].first).theta - truth.theta));
+  const double err_ca = std::abs(NormalizeAngle(ca.Predict(exact[7].first).theta - truth.theta));
+  // Measured: constant velocity 0.0175 rad, with the fitted acceleration 0.0018 rad
+  // (the fit lags the ramp's start); margins about 1.7x either way.
+  EXPECT_GT(err_cv, 0.010);
+  EXPECT_LT(err_ca, 0.003);
+  // The window straddles the ramp's start, so the line fit is 4.19 (measured), not 4.67.
+  EXPECT_NEAR(ca.yaw_accel(), 1.4 / 0.3, 0.7);
+  std::printf("ramp: constant velocity %.5f rad, with acceleration %.5f rad, yaw accel %.3f\n", err_cv, err_ca,
+              ca.yaw_accel());
+  EXPECT_EQ(cv.yaw_accel(), 0.0);
+  // Its noise grows with the measured acceleration and with the time since the last pose.
+  EXPECT_GT(ca.Noise(exact[7].first).sigma_theta, cv.Noise(exact[7].first).sigma_theta);
+  EXPECT_GT(ca.Noise(exact[7].first + 0.2).sigma_theta, 4.0 * ca.Noise(exact[7].first).sigma_theta);
+}
+
+TEST(MotionModelTest, NoisyStraightDriveFitsNoAcceleration) {
+  // Constant speed, heading noise 0.3 mrad, positions noisy by 1.5 mm: the fit
+  // must not invent accelerations, so straights predict as the paper does.
+  std::srand(7);
+  auto noise = [](double s) { return s * ((std::rand() / double(RAND_MAX)) * 2.0 - 1.0) * std::sqrt(3.0); };
+  int with_accel = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    MotionModel m;
+    for (int k = 0; k < 8; ++k) {
+      m.AddPose(0.05 * k, Pose2(1.4 * 0.05 * k + noise(0.0015), noise(0.0015), noise(0.0003)));
+    }
+    if (m.yaw_accel() != 0.0 || m.accel() != 0.0) ++with_accel;
+  }
+  // Measured: 0 of 200 trials (significance 3 sigma, floors 0.5 rad/s^2 and 0.3 m/s^2); margin 4.
+  EXPECT_LE(with_accel, 4);
 }
 
 TEST(MotionModelTest, OdometryIsIntegratedAndPreferred) {

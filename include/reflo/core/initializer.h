@@ -43,12 +43,20 @@ struct InitResult {
   int hypotheses = 0;       // verified, for diagnostics
 };
 
+// Where a relocalization may place the LiDAR: within radius of center (map frame).
+struct SearchRegion {
+  Eigen::Vector2d center = Eigen::Vector2d::Zero();  // m
+  double radius = 0.0;                               // m
+};
+
 class Initializer {
  public:
   Initializer(const InitOptions& options, const ReflectorMap& map, double grid_cell);
 
-  // p_lidar: detections in the LiDAR frame (one instant).
-  InitResult Run(const std::vector<Eigen::Vector2d>& p_lidar);
+  // p_lidar: detections in the LiDAR frame (one instant). With a region, only
+  // hypotheses whose LiDAR position lies inside it are scored (relocalization
+  // near a prediction, heading free); ambiguity is then judged among those.
+  InitResult Run(const std::vector<Eigen::Vector2d>& p_lidar, const SearchRegion* region = nullptr);
 
   int num_pairs() const { return static_cast<int>(pairs_.size()); }
 

@@ -114,6 +114,63 @@ struct MotionOptions {
   double jump_slack_translation = 0.15;
   double jump_slack_rotation = 0.05;
 
+  // Accelerations. The recent fixes give per-interval twists; a line through
+  // them gives the forward and yaw accelerations, which the prediction carries
+  // when they stand out of the noise (a corner entered with the yaw rate rising
+  // 0 -> 1.4 rad/s in 0.3 s is 4.7 rad/s^2: a constant-velocity prediction is
+  // then 0.35 deg off after one scan and the error compounds on a miss).
+  int accel_history = 6;              // poses in the fit (>= 4 gives 3 intervals)
+  double min_yaw_accel = 0.5;         // rad/s^2: smaller fitted values are taken as 0
+  double min_accel = 0.3;             // m/s^2: likewise for the forward acceleration
+  double accel_significance = 3.0;    // a fitted acceleration is used when |value| > this * its standard error
+  double accel_horizon = 0.3;         // s after the last fix: the accelerations are extrapolated no further
+  // After the last fix the velocity is held for coast_delay, then decays with
+  // coast_time_constant: a vehicle that drives on through a blind stretch is
+  // not stopped in the model, one that stopped is not predicted to run away.
+  double coast_delay = 0.5;           // s
+  double coast_time_constant = 2.0;   // s
+
+  // Prediction noise (1-sigma) added to the last fix's covariance, without odometry:
+  double sigma_velocity = 0.05;       // m/s, error of the fitted forward speed
+  double sigma_yaw_rate = 0.02;       // rad/s, error of the fitted yaw rate
+  double sigma_accel = 1.0;           // m/s^2, unmodelled forward acceleration
+  double sigma_yaw_accel = 1.0;       // rad/s^2, unmodelled yaw acceleration
+  double accel_uncertainty = 0.5;     // fraction of the measured |acceleration| added to the two above
+  // ... and with odometry (its speed and yaw-rate errors, scale error included):
+  double sigma_odom_velocity = 0.03;  // m/s
+  double sigma_odom_yaw_rate = 0.01;  // rad/s
+
+  Status Validate() const;
+};
+
+// What the tracker does when the gated association alone cannot make a fix.
+struct TrackingOptions {
+  // Relocalization: when the gated association fails with at least
+  // init.min_reflectors detections, the detections are matched in the same scan
+  // against the map reflectors near the predicted position, heading free (pair
+  // lengths and triangle angles, verified and refused when ambiguous, as in
+  // initialization).
+  bool relocalize = true;
+  double reloc_radius = 1.5;          // m around the predicted LiDAR position
+  double reloc_radius_growth = 1.0;   // m per second since the last fix
+  double reloc_max_radius = 5.0;      // m
+  // Weak scans: 2+ matches whose geometry alone does not pass the position
+  // sigma gate are fused with the prediction (its covariance as a prior) when
+  // the prediction is good; the fused covariance decides status 3 or 4.
+  bool fuse_weak = true;
+  int fuse_min_matched = 2;
+  double fuse_max_prior_sigma = 0.15;  // m: a prediction less certain than this is no prior
+  // A fused pose is reported (status 3) when its position 1-sigma is at most
+  // this: tighter than status.max_position_sigma, because the biases of partly
+  // hidden far reflectors repeat from scan to scan and the filter cannot see
+  // them (recovery scenario: 2-reflector fusions at 17 m were up to 92 mm off
+  // under the 50 mm gate), m.
+  double fuse_max_position_sigma = 0.025;
+  // The fused pose must agree with the prediction (Mahalanobis^2, 3 dof; 16.3 is 99.9 %)
+  // and every observation with the fused pose (whitened residual norm, sigma).
+  double fuse_max_innovation = 16.3;
+  double fuse_max_residual = 4.0;
+
   Status Validate() const;
 };
 
@@ -154,6 +211,7 @@ struct LocalizerOptions {
   SolveOptions solve;
   GaussNewtonOptions refinement;
   StatusOptions status;
+  TrackingOptions tracking;
 
   // Checks every field; the message names the offending field.
   Status Validate() const;

@@ -36,9 +36,13 @@ class NavigationMatcher {
   // widens the prediction uncertainty (after missed scans). Clears *matches.
   void Associate(const std::vector<Eigen::Vector2d>& p_lidar, const Pose2& T_map_lidar, double inflation,
                  std::vector<Match>* matches);
+  // The same with the prediction's 1-sigma given directly (position m, heading
+  // rad; each raised to at least the options' per-scan values).
+  void AssociateWithSigma(const std::vector<Eigen::Vector2d>& p_lidar, const Pose2& T_map_lidar, double sigma_xy,
+                          double sigma_theta, std::vector<Match>* matches);
 
  private:
-  void AssociateGnn(const std::vector<Eigen::Vector2d>& p_lidar, const Pose2& T_map_lidar, double inflation,
+  void AssociateGnn(const std::vector<Eigen::Vector2d>& p_lidar, const Pose2& T_map_lidar, double sxy, double sth,
                     std::vector<Match>* matches);
   void AssociatePaper(const std::vector<Eigen::Vector2d>& p_lidar, const Pose2& T_map_lidar, double inflation,
                       std::vector<Match>* matches);
