@@ -143,6 +143,71 @@ void BM_GlobalInit300(benchmark::State& state) {
 }
 BENCHMARK(BM_GlobalInit300)->Unit(benchmark::kMillisecond);
 
+// 300 reflectors at random over a 60 x 40 m hall (the global-init map) and
+// what a LiDAR at T sees of them within 15 m, with 3 mm noise.
+struct Hall300 {
+  ReflectorMap map;
+  std::vector<Eigen::Vector2d> seen;
+  Pose2 T{31.0, 18.0, 1.0};
+  Hall300() {
+    std::mt19937 rng(9);
+    std::uniform_real_distribution<double> ux(0.0, 60.0), uy(0.0, 40.0);
+    std::vector<Eigen::Vector2d> p;
+    for (int i = 0; i < 300; ++i) p.push_back({ux(rng), uy(rng)});
+    map = testing::MakeMap(p);
+    std::normal_distribution<double> noise(0.0, 0.003);
+    for (const auto& q : p) {
+      const Eigen::Vector2d l = T.inverse() * q;
+      if (l.norm() < 15.0) seen.push_back(l + Eigen::Vector2d(noise(rng), noise(rng)));
+    }
+  }
+};
+
+void BM_Relocalize300(benchmark::State& state) {
+  // The in-track relocalization: the same search as global initialization,
+  // restricted to a 1.55 m region around a prediction 0.5 m off (heading free).
+  const Hall300 hall;
+  Initializer init({}, hall.map, 2.0);
+  const SearchRegion region{hall.T.translation() + Eigen::Vector2d(0.3, -0.4), 1.55};
+  InitResult r;
+  for (auto _ : state) {
+    r = init.Run(hall.seen, &region);
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["detections"] = hall.seen.size();
+  state.counters["locked_right"] =
+      r.outcome == InitOutcome::kLocked && (r.T_map_lidar.translation() - hall.T.translation()).norm() < 0.02;
+}
+BENCHMARK(BM_Relocalize300)->Unit(benchmark::kMillisecond);
+
+void BM_WholeStepRelocalizing300(benchmark::State& state) {
+  // A whole step whose prediction is 8 deg off (1.4 m at 10 m: no gated match),
+  // so it relocalizes: SetPose, then a synthetic scan of the 300-reflector hall.
+  const Hall300 hall;
+  testing::SyntheticScanner scanner;
+  scanner.background = 15.0;  // the walls hide what is farther
+  const Scan scan = testing::MakeScan(scanner, hall.map, hall.T, Eigen::Vector3d::Zero(), 0.0);
+  auto loc = std::move(*Localizer::Create({}, hall.map, nullptr, Pose2()));
+  const Pose2 off(hall.T.x, hall.T.y, hall.T.theta + 0.14);
+  int localized = 0, n = 0, last_reason = 0, detected = 0;
+  double t = 0.0;
+  for (auto _ : state) {
+    loc->SetPose(off, t - 0.05);
+    Scan s = scan;
+    s.stamp = t;
+    t += 0.05;
+    const LocalizationResult& r = loc->Process(s);
+    localized += IsLocalized(r.status);
+    last_reason = static_cast<int>(r.reason);
+    detected = r.detected;
+    ++n;
+  }
+  state.counters["localized_share"] = n ? static_cast<double>(localized) / n : 0.0;
+  state.counters["reason"] = last_reason;
+  state.counters["detected"] = detected;
+}
+BENCHMARK(BM_WholeStepRelocalizing300)->Unit(benchmark::kMillisecond);
+
 }  // namespace
 }  // namespace reflo
 

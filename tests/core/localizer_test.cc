@@ -207,5 +207,58 @@ TEST(LocalizerTest, CollinearOnlyMapIsReportedNotGarbage) {
   }
 }
 
+TEST(LocalizerTest, RelocalizesInTheSameScanWhenThePredictionIsOff) {
+  // Tracked still, then the heading is suddenly 8 deg off the prediction: at
+  // 10 m that is 1.4 m, beyond every gate, yet the detections plainly match the
+  // map around the predicted position, so the scan is not a miss.
+  const ReflectorMap map = HallMap();
+  auto loc = MakeLocalizer(map);
+  ASSERT_TRUE(loc);
+  SyntheticScanner scanner;
+  const Pose2 pose(7.0, 4.0, 0.6);
+  for (int i = 0; i < 3; ++i) {
+    ASSERT_TRUE(IsLocalized(loc->Process(MakeScan(scanner, map, pose, Eigen::Vector3d::Zero(), 1.0 + 0.05 * i)).status));
+  }
+  const Pose2 turned(7.0, 4.0, 0.6 + DegToRad(8.0));
+  LocalizerOptions no_reloc;
+  no_reloc.tracking.relocalize = false;
+  auto plain = MakeLocalizer(map, no_reloc);
+  for (int i = 0; i < 3; ++i) plain->Process(MakeScan(scanner, map, pose, Eigen::Vector3d::Zero(), 1.0 + 0.05 * i));
+  EXPECT_EQ(plain->Process(MakeScan(scanner, map, turned, Eigen::Vector3d::Zero(), 1.15)).status, NavStatus::kMismatch);
+  const LocalizationResult& r = loc->Process(MakeScan(scanner, map, turned, Eigen::Vector3d::Zero(), 1.15));
+  ASSERT_TRUE(IsLocalized(r.status)) << ToString(r.reason);
+  EXPECT_LT(PosError(r.T_map_vehicle, turned), 0.003);
+  EXPECT_LT(std::abs(NormalizeAngle(r.T_map_vehicle.theta - turned.theta)), 0.002);
+}
+
+TEST(LocalizerTest, TwoReflectorsAreFusedWithAGoodPrediction) {
+  // Tracked still on the full hall, then only two reflectors are in view: they
+  // cannot fix a pose alone, but with the prediction as a prior they keep the
+  // track at status 3 (never 1/2), with a covariance that says so.
+  const ReflectorMap map = HallMap();
+  auto loc = MakeLocalizer(map);
+  ASSERT_TRUE(loc);
+  SyntheticScanner scanner;
+  const Pose2 pose(7.0, 4.0, 0.6);
+  for (int i = 0; i < 4; ++i) {
+    ASSERT_TRUE(IsLocalized(loc->Process(MakeScan(scanner, map, pose, Eigen::Vector3d::Zero(), 1.0 + 0.05 * i)).status));
+  }
+  const ReflectorMap two = testing::MakeMap({{8.7, 0.6}, {9.8, 5.7}});
+  for (int i = 0; i < 10; ++i) {
+    const LocalizationResult& r = loc->Process(MakeScan(scanner, two, pose, Eigen::Vector3d::Zero(), 1.2 + 0.05 * i));
+    ASSERT_EQ(r.status, NavStatus::kNormal) << i << " " << ToString(r.reason);
+    EXPECT_EQ(r.matched, 2);
+    EXPECT_TRUE(r.has_covariance);
+    // Exact scans: measured < 1 mm; margin 3 mm.
+    EXPECT_LT(PosError(r.T_map_vehicle, pose), 0.004) << i;
+    EXPECT_GT(r.covariance(0, 0) + r.covariance(1, 1), 0.0);
+  }
+  LocalizerOptions no_fusion;
+  no_fusion.tracking.fuse_weak = false;
+  auto plain = MakeLocalizer(map, no_fusion);
+  for (int i = 0; i < 4; ++i) plain->Process(MakeScan(scanner, map, pose, Eigen::Vector3d::Zero(), 1.0 + 0.05 * i));
+  EXPECT_EQ(plain->Process(MakeScan(scanner, two, pose, Eigen::Vector3d::Zero(), 1.2)).status, NavStatus::kMismatch);
+}
+
 }  // namespace
 }  // namespace reflo
