@@ -143,12 +143,15 @@ void RayCaster::Prepare(const Eigen::Vector2d& center, double sweep_radius) {
   const double reach = model_->max_range + sweep_radius;
   // A ray from any point within sweep_radius of `center` towards a circle lies
   // within asin((r + sweep) / d) of the direction from `center` to its centre.
+  // A reflector's mixed-pixel halo reaches this much farther in angle (0 without one).
+  const double halo = 0.5 * model_->mixed_pixel_footprint_beams * std::abs(model_->angle_increment());
   auto add_circle = [&](int kind, int index, const Eigen::Vector2d& c, double r) {
     const Eigen::Vector2d d = c - center;
     const double dist = d.norm();
     if (dist - r > reach) return;
     const double s = (r + sweep_radius) / std::max(dist, 1e-12);
-    AddToBins(kind, index, std::atan2(d.y(), d.x()), s >= 1.0 ? kPi : std::asin(s) + 1e-6);
+    const double extra = kind == 0 ? halo : 0.0;
+    AddToBins(kind, index, std::atan2(d.y(), d.x()), s >= 1.0 ? kPi : std::asin(s) + 1e-6 + extra);
   };
   // A segment's directions seen from `center` span the arc between its end
   // points; a ray from within sweep_radius differs by at most asin(sweep / d_min).

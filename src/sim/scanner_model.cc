@@ -33,6 +33,24 @@ Status ScannerModel::Validate() const {
                    strip_cos_exponent, intensity_rel_sigma}) {
     if (!NonNegative(v)) return Status::InvalidInput("scanner: intensity exponents and noise must be >= 0");
   }
+  if (!NonNegative(mixed_pixel_footprint_beams) || mixed_pixel_footprint_beams > 50.0) {
+    return Status::InvalidInput("scanner: mixed_pixel_footprint_beams must be in [0, 50] beams");
+  }
+  if (!NonNegative(mixed_pixel_halo_energy) || mixed_pixel_halo_energy > 1.0) {
+    return Status::InvalidInput("scanner: mixed_pixel_halo_energy must be in [0, 1]");
+  }
+  if (!NonNegative(drop_probability) || drop_probability >= 1.0) {
+    return Status::InvalidInput("scanner: drop_probability must be in [0, 1)");
+  }
+  if (!NonNegative(drop_burst_probability) || drop_burst_probability > 1.0) {
+    return Status::InvalidInput("scanner: drop_burst_probability must be in [0, 1]");
+  }
+  if (drop_burst_max < 1 || drop_burst_max > 1000) {
+    return Status::InvalidInput("scanner: drop_burst_max must be in 1..1000 revolutions");
+  }
+  if (!std::isfinite(rate_error) || std::abs(rate_error) >= 0.01) {
+    return Status::InvalidInput("scanner: rate_error must be in (-0.01, 0.01)");
+  }
   return Status::Ok();
 }
 

@@ -137,12 +137,15 @@ TrajectoryBuilder& TrajectoryBuilder::Arc(double omega, double duration) {
 }
 
 TrajectoryBuilder& TrajectoryBuilder::Turn(double angle, double omega) {
-  // A vehicle cannot step its yaw rate: ramp it in and out over kRamp seconds.
-  // The ramps turn by omega * kRamp together, the constant part the rest.
-  constexpr double kRamp = 0.25;  // s
+  // A vehicle cannot step its yaw rate: the default ramp is a quick 0.25 s.
+  return Turn(angle, omega, 0.25);
+}
+
+TrajectoryBuilder& TrajectoryBuilder::Turn(double angle, double omega, double ramp_s) {
+  // The ramps turn by omega * ramp together, the constant part the rest.
   const double w = std::copysign(std::abs(omega), angle);
   const double total = std::abs(angle / w);
-  const double ramp = std::min(kRamp, total);
+  const double ramp = std::min(ramp_s, total);
   const double w_peak = w;
   Add({ramp, v_, v_, 0.0, w_peak});
   if (total - ramp > 1e-9) Add({total - ramp, v_, v_, w_peak, w_peak});

@@ -48,6 +48,15 @@ std::string ScenarioYaml(const Scenario& s, int scans, double last_stamp) {
                 m.beams, m.rate_hz, m.rotation == Rotation::kCounterClockwise ? "true" : "false", m.max_range,
                 m.min_range, m.range_sigma, m.mixed_pixels == MixedPixels::kOn ? "true" : "false");
   y += buf;
+  // The harder scanner's fields, only when used (older scenarios' files stay as they were).
+  if (m.mixed_pixel_footprint_beams > 0.0 || m.drop_probability > 0.0 || m.rate_error != 0.0) {
+    std::snprintf(buf, sizeof(buf),
+                  "scanner_realism: {mixed_pixel_footprint_beams: %g, mixed_pixel_halo_energy: %g, "
+                  "drop_probability: %g, drop_burst_probability: %g, drop_burst_max: %d, rate_error: %g}\n",
+                  m.mixed_pixel_footprint_beams, m.mixed_pixel_halo_energy, m.drop_probability,
+                  m.drop_burst_probability, m.drop_burst_max, m.rate_error);
+    y += buf;
+  }
   y += "true_mount: " + PoseYaml(s.true_mount.T_vehicle_lidar) + "\n";
   y += "nominal_mount: " + PoseYaml(s.nominal_mount.T_vehicle_lidar) + "\n";
   const OdometryNoise& o = s.odometry;
@@ -71,7 +80,7 @@ Status InDir(const Status& st, const std::string& file) {
 
 }  // namespace
 
-Status WriteScenario(const Scenario& scenario, const std::string& dir, int max_scans) {
+Status WriteScenario(const Scenario& scenario, const std::string& dir, int max_scans, int* scans_written) {
   if (!scenario.trajectory) return Status::Internal("scenario " + scenario.name + " has no trajectory");
   if (dir.empty()) return Status::InvalidInput("output folder is empty");
   std::error_code ec;
@@ -120,6 +129,7 @@ Status WriteScenario(const Scenario& scenario, const std::string& dir, int max_s
   if (!st.ok()) return st;
   st = (*truth)->Close();
   if (!st.ok()) return st;
+  if (scans_written != nullptr) *scans_written = written;
   return WriteFileAtomically(base + "scenario.yaml", ScenarioYaml(scenario, written, last_stamp));
 }
 

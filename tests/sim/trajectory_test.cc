@@ -83,6 +83,32 @@ TEST(TrajectoryTest, TurnEndsAtTheRequestedHeading) {
   EXPECT_NEAR(peak, 1.4, 1e-12);
 }
 
+TEST(TrajectoryTest, TurnWithRampRisesLinearlyOverTheRampTime) {
+  TrajectoryBuilder b(Pose2(0, 0, 0.0));
+  b.Ramp(2.6, 2.6).Turn(-kPi / 2, 1.4, 0.3).Straight(1.0);
+  auto t = b.Build();
+  ASSERT_TRUE(t.ok());
+  EXPECT_NEAR((*t)->PoseAt((*t)->end_time()).theta, -kPi / 2, 1e-12);
+  // The turn starts at 2.6 s: the yaw rate is -1.4 * s / 0.3 s into it, then
+  // holds at -1.4 rad/s, then falls back to 0 over the last 0.3 s.
+  const double turn_time = (kPi / 2) / 1.4;
+  for (double s : {0.0, 0.1, 0.2, 0.3}) EXPECT_NEAR((*t)->BodyVelocityAt(2.6 + s).z(), -1.4 * s / 0.3, 1e-12);
+  EXPECT_NEAR((*t)->BodyVelocityAt(2.6 + 0.5 * (turn_time + 0.3)).z(), -1.4, 1e-12);
+  EXPECT_NEAR((*t)->BodyVelocityAt(2.6 + turn_time + 0.15).z(), -0.7, 1e-12);
+  EXPECT_NEAR((*t)->BodyVelocityAt(2.6 + turn_time + 0.3).z(), 0.0, 1e-12);
+  // The old two-argument Turn is the 0.25 s ramp.
+  TrajectoryBuilder a{Pose2()}, c{Pose2()};
+  a.Ramp(1.0, 1.0).Turn(1.0, 0.8);
+  c.Ramp(1.0, 1.0).Turn(1.0, 0.8, 0.25);
+  auto ta = a.Build(), tc = c.Build();
+  ASSERT_TRUE(ta.ok() && tc.ok());
+  ASSERT_EQ((*ta)->segments().size(), (*tc)->segments().size());
+  for (size_t i = 0; i < (*ta)->segments().size(); ++i) {
+    EXPECT_EQ((*ta)->segments()[i].duration, (*tc)->segments()[i].duration);
+    EXPECT_EQ((*ta)->segments()[i].omega1, (*tc)->segments()[i].omega1);
+  }
+}
+
 TEST(TrajectoryTest, ReverseLapRetracesTheForwardLap) {
   TrajectoryBuilder f(Pose2(0, 0, 0));
   f.Ramp(1.0, 1.0).Straight(2.0).Turn(kPi / 2, 0.5).Straight(1.0).Ramp(0.0, 1.0);

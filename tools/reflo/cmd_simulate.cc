@@ -51,11 +51,10 @@ int RunSimulate() {
   StatusOr<sim::Scenario> scenario = sim::MakeScenario(FLAGS_scenario, params);
   if (!scenario.ok()) return Fail("simulate", scenario.status());
   const auto t0 = std::chrono::steady_clock::now();
-  const Status st = sim::WriteScenario(*scenario, FLAGS_out_dir, FLAGS_max_scans);
+  int written = 0;  // fewer than ScanCount() when the scenario's scanner drops revolutions
+  const Status st = sim::WriteScenario(*scenario, FLAGS_out_dir, FLAGS_max_scans, &written);
   if (!st.ok()) return Fail("simulate", st);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const int total = sim::ScanCount(*scenario);
-  const int written = FLAGS_max_scans > 0 && FLAGS_max_scans < total ? FLAGS_max_scans : total;
   std::printf("simulate: %s seed %d: %d scans, %zu map reflectors -> %s (%.2f s wall, %.0f scans/s)\n",
               scenario->name.c_str(), FLAGS_seed, written, scenario->map.reflectors.size(), FLAGS_out_dir.c_str(),
               seconds, seconds > 0.0 ? written / seconds : 0.0);

@@ -80,8 +80,13 @@ class TrajectoryBuilder {
   TrajectoryBuilder& Ramp(double v, double duration);
   // Constant speed, yaw rate `omega` (rad/s) for `duration` s.
   TrajectoryBuilder& Arc(double omega, double duration);
-  // Turns by `angle` rad at yaw rate |omega| with the current speed.
+  // Turns by `angle` rad at yaw rate |omega| with the current speed; the yaw
+  // rate ramps in and out over 0.25 s.
   TrajectoryBuilder& Turn(double angle, double omega);
+  // Same with the yaw rate ramped linearly 0 -> omega and back over `ramp_s`
+  // s each (yaw acceleration omega / ramp_s); a turn smaller than
+  // |omega| * ramp_s ramps over |angle / omega| instead, still peaking at omega.
+  TrajectoryBuilder& Turn(double angle, double omega, double ramp_s);
   // A general segment.
   TrajectoryBuilder& Add(const MotionSegment& segment);
   double speed() const { return v_; }

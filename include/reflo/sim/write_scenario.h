@@ -15,8 +15,10 @@
 namespace reflo::sim {
 
 // max_scans <= 0: every revolution. Creates `dir` if missing. Odometry covers
-// the same time span as the scans written.
-Status WriteScenario(const Scenario& scenario, const std::string& dir, int max_scans = 0);
+// the same time span as the scans written. *scans_written (when given) is the
+// number of scans written: fewer than ScanCount() when the scanner drops some.
+Status WriteScenario(const Scenario& scenario, const std::string& dir, int max_scans = 0,
+                     int* scans_written = nullptr);
 
 }  // namespace reflo::sim
 
