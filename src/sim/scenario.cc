@@ -33,9 +33,13 @@ const std::vector<std::pair<std::string, Factory>>& Factories() {
       {"clutter", [](const ScenarioParams& p) { return internal::MakeClutter(p); }},
       {"warehouse", [](const ScenarioParams& p) { return internal::MakeWarehouse(p); }},
       {"mount_turns", [](const ScenarioParams& p) { return internal::MakeMount("mount_turns", p, true); }},
-      {"mount_straight", [](const ScenarioParams& p) { return internal::MakeMount("mount_straight", p, false); }},
+      {"mount_straight",
+       [](const ScenarioParams& p) { return internal::MakeMount("mount_straight", p, false); }},
       {"site", [](const ScenarioParams& p) { return internal::MakeSite(p); }},
       {"demo", [](const ScenarioParams& p) { return internal::MakeDemo(p); }},
+      {"turn_ramps", [](const ScenarioParams& p) { return internal::MakeTurnRamps(p); }},
+      {"uturn_survey", [](const ScenarioParams& p) { return internal::MakeUturnSurvey(p); }},
+      {"corridor_exit", [](const ScenarioParams& p) { return internal::MakeCorridorExit(p); }},
   };
   return kFactories;
 }
@@ -53,6 +57,9 @@ Status ScenarioParams::Validate() const {
     return Status::InvalidInput("displacement must be in [0, 1] m");
   }
   if (position < 0 || position > 8) return Status::InvalidInput("position must be 0..8");
+  if (!std::isfinite(yaw_ramp_s) || yaw_ramp_s < 0.0 || yaw_ramp_s > 5.0) {
+    return Status::InvalidInput("yaw_ramp_s must be in [0, 5] s (0: scenario default)");
+  }
   return Status::Ok();
 }
 

@@ -103,6 +103,31 @@ void ApplyDuration(Scenario* s, const ScenarioParams& params) {
   SceneBuilder(s).Param("duration_s", s->end_time - s->trajectory->start_time());
 }
 
+StatusOr<Scenario> Finish(Scenario s, const TrajectoryBuilder& b, const ScenarioParams& params) {
+  auto traj = b.Build();
+  if (!traj.ok()) return Status::Internal("scenario " + s.name + ": " + traj.status().message());
+  s.trajectory = *traj;
+  ApplyDuration(&s, params);
+  return s;
+}
+
+void FlagInitNear(Scenario* s, const Eigen::Vector2d& p, double radius) {
+  for (Reflector& r : s->map.reflectors) r.init = (r.position - p).norm() <= radius;
+  for (Reflector& r : s->world.reflectors) r.init = (r.position - p).norm() <= radius;
+  SceneBuilder(s).MakeInitMapFromFlags();
+}
+
+void UseRealisticScanner(ScannerModel* m) {
+  // Dropped fraction 0.008 * (0.75 * 1 + 0.25 * 2.5) = 1.1 % of revolutions.
+  m->drop_probability = 0.008;
+  m->drop_burst_probability = 0.25;
+  m->drop_burst_max = 3;
+  m->rate_error = 3e-4;
+  // 5 beam spacings: 2-3 blended beams at each edge (scanner_realism_test.cc).
+  m->mixed_pixel_footprint_beams = 5.0;
+  m->mixed_pixel_halo_energy = 0.2;
+}
+
 std::string FormatNumber(double v) {
   char buf[64];
   std::snprintf(buf, sizeof(buf), "%.9g", v);

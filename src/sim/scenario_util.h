@@ -45,6 +45,18 @@ Scenario BaseScenario(const std::string& name, const ScenarioParams& params);
 // Clips the run to params.duration_s when given (moving scenarios).
 void ApplyDuration(Scenario* s, const ScenarioParams& params);
 
+// Builds the trajectory into `s` and applies the duration.
+StatusOr<Scenario> Finish(Scenario s, const TrajectoryBuilder& b, const ScenarioParams& params);
+
+// Flags the reflectors (map and world) within `radius` m of `p` as init and
+// makes the init map of them.
+void FlagInitNear(Scenario* s, const Eigen::Vector2d& p, double radius);
+
+// The scanner of the issue-10 scenarios, as hard as a real R2000 on a vehicle:
+// about 1 % of revolutions dropped (a quarter of the drops bursts of 2-3), a
+// spin rate 3e-4 off the reported one, reflector edges blooming over 2-3 beams.
+void UseRealisticScanner(ScannerModel* m);
+
 std::string FormatNumber(double v);
 
 }  // namespace reflo::sim::internal

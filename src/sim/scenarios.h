@@ -18,6 +18,10 @@ StatusOr<Scenario> MakeClutter(const ScenarioParams& params);
 StatusOr<Scenario> MakeWarehouse(const ScenarioParams& params);
 StatusOr<Scenario> MakeMount(const std::string& name, const ScenarioParams& params, bool turns);
 StatusOr<Scenario> MakeSite(const ScenarioParams& params);
+// Issue 10's harder drives (scenarios_hard.cc): realistic scanner, ramped corners.
+StatusOr<Scenario> MakeTurnRamps(const ScenarioParams& params);
+StatusOr<Scenario> MakeUturnSurvey(const ScenarioParams& params);
+StatusOr<Scenario> MakeCorridorExit(const ScenarioParams& params);
 
 }  // namespace reflo::sim::internal
 

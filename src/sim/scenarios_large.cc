@@ -14,20 +14,6 @@ namespace {
 constexpr uint64_t kLayoutSeed = 0x5EEDF00Dull;
 constexpr double kMountGap = 0.045;  // m, reflector centre to its wall (radius + 5 mm bracket)
 
-void FlagInitNear(Scenario* s, const Eigen::Vector2d& p, double radius) {
-  for (Reflector& r : s->map.reflectors) r.init = (r.position - p).norm() <= radius;
-  for (Reflector& r : s->world.reflectors) r.init = (r.position - p).norm() <= radius;
-  SceneBuilder(s).MakeInitMapFromFlags();
-}
-
-StatusOr<Scenario> Finish(Scenario s, const TrajectoryBuilder& b, const ScenarioParams& params) {
-  auto traj = b.Build();
-  if (!traj.ok()) return Status::Internal("scenario " + s.name + ": " + traj.status().message());
-  s.trajectory = *traj;
-  ApplyDuration(&s, params);
-  return s;
-}
-
 // A rectangular lap of straights a (along the heading) and b (across),
 // turning by +-90 deg at each corner.
 void Lap(TrajectoryBuilder* t, double a, double b, double turn_sign, double omega) {

@@ -20,14 +20,6 @@ void DriveStraight(TrajectoryBuilder* b, double speed, double distance) {
   b->Ramp(0.0, ramp_time);
 }
 
-StatusOr<Scenario> Finish(Scenario s, const TrajectoryBuilder& b, const ScenarioParams& params) {
-  auto traj = b.Build();
-  if (!traj.ok()) return Status::Internal("scenario " + s.name + ": " + traj.status().message());
-  s.trajectory = *traj;
-  ApplyDuration(&s, params);
-  return s;
-}
-
 // The corridor of the SORLA experiment map (Reflector_Map_12022018_exp.txt):
 // two rows about 3.5 m apart along x, ids 1-6 on the right, 10-15 on the left;
 // 1, 2, 10, 11 near the start are the initialization reflectors.

@@ -18,6 +18,9 @@ DEFINE_double(duration_s, 0.0, "seconds: simulate writes this much driving (0: s
 DEFINE_string(scenario, "", "simulate: scenario name (reflo simulate --scenario=list prints them)");
 DEFINE_int32(position, 0, "simulate: init_N scenarios, static vehicle pose 0..8");
 DEFINE_double(speed, 0.0, "simulate: driving speed, m/s (0: the scenario's default)");
+DEFINE_double(
+    yaw_ramp_s, 0.0,
+    "simulate: seconds the yaw rate takes to ramp in or out at a corner (0: the scenario's default)");
 DEFINE_double(displacement_mm, -1.0, "simulate: reflector displacement, mm (< 0: the scenario's default)");
 DEFINE_int32(max_scans, 0, "simulate: write at most N scans (0: all)");
 
@@ -44,6 +47,7 @@ int RunSimulate() {
   params.duration_s = FLAGS_duration_s;
   params.position = FLAGS_position;
   params.speed = FLAGS_speed;
+  params.yaw_ramp_s = FLAGS_yaw_ramp_s;
   if (FlagGiven("displacement_mm")) {
     if (!(FLAGS_displacement_mm >= 0.0)) return UsageError("simulate", "--displacement_mm must be >= 0");
     params.displacement = FLAGS_displacement_mm / 1000.0;
@@ -65,5 +69,6 @@ int RunSimulate() {
 }  // namespace reflo::cli
 
 REFLO_COMMAND(simulate, "writes a scan log with ground truth for a named scenario",
-              {"scenario", "out_dir", "seed", "duration_s", "position", "speed", "displacement_mm", "max_scans"},
+              {"scenario", "out_dir", "seed", "duration_s", "position", "speed", "yaw_ramp_s",
+               "displacement_mm", "max_scans"},
               reflo::cli::RunSimulate);

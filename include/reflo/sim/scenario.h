@@ -52,6 +52,9 @@ struct ScenarioParams {
   int position = 0;                      // init_N: static pose 0..8
   double speed = 0.0;                    // m/s; 0: scenario default
   std::optional<double> displacement;    // m; unset: scenario default (displaced_N: N mm)
+  // s, how long the yaw rate takes to ramp in or out at a corner; 0: scenario
+  // default (turn_ramps, uturn_survey, corridor_exit: 0.3 s; the others ignore it).
+  double yaw_ramp_s = 0.0;
   Status Validate() const;
 };
 
