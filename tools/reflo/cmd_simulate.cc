@@ -18,6 +18,9 @@ DEFINE_double(duration_s, 0.0, "seconds: simulate writes this much driving (0: s
 DEFINE_string(scenario, "", "simulate: scenario name (reflo simulate --scenario=list prints them)");
 DEFINE_int32(position, 0, "simulate: init_N scenarios, static vehicle pose 0..8");
 DEFINE_double(speed, 0.0, "simulate: driving speed, m/s (0: the scenario's default)");
+DEFINE_double(
+    yaw_ramp_s, 0.0,
+    "simulate: seconds the yaw rate takes to ramp in or out at a corner (0: the scenario's default)");
 DEFINE_double(displacement_mm, -1.0, "simulate: reflector displacement, mm (< 0: the scenario's default)");
 DEFINE_int32(max_scans, 0, "simulate: write at most N scans (0: all)");
 
@@ -44,6 +47,7 @@ int RunSimulate() {
   params.duration_s = FLAGS_duration_s;
   params.position = FLAGS_position;
   params.speed = FLAGS_speed;
+  params.yaw_ramp_s = FLAGS_yaw_ramp_s;
   if (FlagGiven("displacement_mm")) {
     if (!(FLAGS_displacement_mm >= 0.0)) return UsageError("simulate", "--displacement_mm must be >= 0");
     params.displacement = FLAGS_displacement_mm / 1000.0;
@@ -51,11 +55,10 @@ int RunSimulate() {
   StatusOr<sim::Scenario> scenario = sim::MakeScenario(FLAGS_scenario, params);
   if (!scenario.ok()) return Fail("simulate", scenario.status());
   const auto t0 = std::chrono::steady_clock::now();
-  const Status st = sim::WriteScenario(*scenario, FLAGS_out_dir, FLAGS_max_scans);
+  int written = 0;  // fewer than ScanCount() when the scenario's scanner drops revolutions
+  const Status st = sim::WriteScenario(*scenario, FLAGS_out_dir, FLAGS_max_scans, &written);
   if (!st.ok()) return Fail("simulate", st);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const int total = sim::ScanCount(*scenario);
-  const int written = FLAGS_max_scans > 0 && FLAGS_max_scans < total ? FLAGS_max_scans : total;
   std::printf("simulate: %s seed %d: %d scans, %zu map reflectors -> %s (%.2f s wall, %.0f scans/s)\n",
               scenario->name.c_str(), FLAGS_seed, written, scenario->map.reflectors.size(), FLAGS_out_dir.c_str(),
               seconds, seconds > 0.0 ? written / seconds : 0.0);
@@ -66,5 +69,6 @@ int RunSimulate() {
 }  // namespace reflo::cli
 
 REFLO_COMMAND(simulate, "writes a scan log with ground truth for a named scenario",
-              {"scenario", "out_dir", "seed", "duration_s", "position", "speed", "displacement_mm", "max_scans"},
+              {"scenario", "out_dir", "seed", "duration_s", "position", "speed", "yaw_ramp_s",
+               "displacement_mm", "max_scans"},
               reflo::cli::RunSimulate);
