@@ -115,6 +115,9 @@ PoseRecord ToPoseRecord(const DecodedCycle& cycle) {
   if (cycle.has_quality) {
     r.rms = cycle.quality.rms;
     r.matched = cycle.quality.matched;
+    // The quality frame's status can disagree with 0x260's in a damaged log; a
+    // localized row never carries a reason (the pose CSV refuses one).
+    if (!IsLocalized(r.status)) r.reason = cycle.quality.reason;
   }
   return r;
 }

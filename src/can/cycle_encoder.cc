@@ -106,6 +106,7 @@ int CycleEncoder::Encode(const LocalizationResult& result, CycleFrames* frames) 
     q.matched = result.matched;
     q.detected = result.detected;
     q.nav_status = s.nav_status;
+    q.reason = result.reason;
     bool quality_clamped = false;
     CanFrame frame = EncodeQualityFrame(extensions_.quality.id, q, &quality_clamped);
     clamped = clamped || quality_clamped;

@@ -63,12 +63,18 @@ Status ExtensionFrameOptions::Validate() const {
 CanFrame EncodeQualityFrame(uint32_t id, const QualityFields& q, bool* clamped) {
   CanFrame f;
   f.id = id;
-  f.dlc = 6;
+  f.dlc = 7;
   PutUint16Be(static_cast<uint16_t>(Field(q.rms, 1e4, 0, 0xFFFF, clamped)), &f.data[0]);
   f.data[2] = static_cast<uint8_t>(Field(q.matched, 1.0, 0, 255, clamped));
   f.data[3] = static_cast<uint8_t>(Field(q.detected, 1.0, 0, 255, clamped));
   f.data[4] = q.nav_status;
   f.data[5] = q.detail;
+  // A code the decoders would refuse (status 1-3 carries none) goes out as 0, flagged.
+  const uint8_t code = FailReasonCode(q.reason);
+  const bool localized = q.nav_status >= 1 && q.nav_status <= 3;
+  const bool sendable = code < kNumFailReasons && (code == 0 || !localized);
+  if (!sendable && clamped != nullptr) *clamped = true;
+  f.data[6] = sendable ? code : 0;
   return f;
 }
 
@@ -121,13 +127,21 @@ CanFrame EncodeTimestampFrame(uint32_t id, double stamp, uint8_t counter, bool* 
 
 FrameCheck DecodeQualityFrame(const CanFrame& frame, uint32_t id, QualityFields* out) {
   if (frame.id != id) return FrameCheck::kWrongId;
-  if (frame.dlc != 6) return FrameCheck::kWrongDlc;
-  if (frame.data[4] > 5) return FrameCheck::kOutOfRange;
+  // DLC 6: logs from before the reason byte.
+  if (frame.dlc != 6 && frame.dlc != 7) return FrameCheck::kWrongDlc;
+  const uint8_t status = frame.data[4];
+  if (status > 5) return FrameCheck::kOutOfRange;
+  const bool has_reason = frame.dlc == 7;
+  const uint8_t code = has_reason ? frame.data[6] : 0;
+  if (code >= kNumFailReasons) return FrameCheck::kOutOfRange;
+  if (code != 0 && status >= 1 && status <= 3) return FrameCheck::kOutOfRange;  // localized: no reason
   out->rms = GetUint16Be(&frame.data[0]) * 1e-4;
   out->matched = frame.data[2];
   out->detected = frame.data[3];
-  out->nav_status = frame.data[4];
+  out->nav_status = status;
   out->detail = frame.data[5];
+  out->reason = static_cast<FailReason>(code);
+  out->has_reason = has_reason;
   return FrameCheck::kOk;
 }
 

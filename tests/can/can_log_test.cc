@@ -237,6 +237,7 @@ TEST(CandumpLogTest, DecodesCyclesWithExtensionsAndStamps) {
   ASSERT_TRUE(c->cycles[0].has_quality);
   EXPECT_NEAR(c->cycles[0].quality.rms, 0.0041, 1e-12);
   EXPECT_EQ(c->cycles[0].quality.matched, 7);
+  EXPECT_FALSE(c->cycles[0].quality.has_reason);  // a DLC 6 quality frame, from before the reason byte
   const PoseRecord r = ToPoseRecord(c->cycles[0]);
   EXPECT_NEAR(r.rms, 0.0041, 1e-12);
   EXPECT_EQ(r.matched, 7);

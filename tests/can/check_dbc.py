@@ -8,6 +8,8 @@
    the values that were encoded, within each signal's resolution.
 3. The same for the input frames.
 4. can-utils' log2asc converts both logs with exit 0 and no error text.
+5. The quality frame's Reason VAL_ table names every FailReason code with the
+   pose CSV's word (reasons.csv, from fail_reason.cc; code 0 is "none").
 
 Exit 77 (CTest SKIP_RETURN_CODE) only when python-can or canmatrix is missing.
 """
@@ -17,7 +19,7 @@ import os
 import subprocess
 import sys
 
-from can_checks import angle_diff_deg, can, check, check_log2asc, decode, load_dbc, report
+from can_checks import angle_diff_deg, can, canmatrix, check, check_log2asc, decode, load_dbc, report
 
 
 def near(a, b, tol):
@@ -86,6 +88,8 @@ def check_extensions(db, log_path, expected_path):
         check(q["DetailPosePredicted"] == int(row["predicted"]), "cycle %d DetailPosePredicted %s" % (k, q))
         check(q["DetailPoseHeld"] == 0 and q["DetailValueClamped"] == 0, "cycle %d detail bits %s" % (k, q))
         check(q["DetailCovarianceValid"] == int(row["has_cov"]), "cycle %d DetailCovarianceValid" % k)
+        check(cycle[3].dlc == 7, "cycle %d quality DLC %d, expected 7" % (k, cycle[3].dlc))
+        check(q["Reason"] == int(row["reason"]), "cycle %d Reason %s vs %s" % (k, q["Reason"], row["reason"]))
         v = d[0x251]
         for name, col in (("Vx", "vx"), ("Vy", "vy"), ("Omega", "omega")):
             check(near(v[name], float(row[col]), 0.0005 + 1e-6), "cycle %d %s %s vs %s" % (k, name, v[name], row[col]))
@@ -101,6 +105,20 @@ def check_extensions(db, log_path, expected_path):
         t = d[0x253]
         check(near(t["StampSeconds"] + t["StampMicroseconds"] * 1e-6, stamp, 1.5e-6), "cycle %d timestamp frame" % k)
         check(t["Counter"] == int(row["counter"]), "cycle %d Counter" % k)
+
+
+def check_reasons(db, expected_path):
+    rows = list(csv.DictReader(open(expected_path)))
+    check(len(rows) == 12, "%s: %d reasons, expected 12" % (expected_path, len(rows)))
+    expected = {int(r["code"]): (r["word"] or "none") for r in rows}
+    frame = db.frame_by_id(canmatrix.ArbitrationId(0x250))
+    sig = frame.signal_by_name("Reason") if frame is not None else None
+    check(sig is not None, "DBC: no Reason signal in 0x250")
+    if sig is None:
+        return
+    values = {int(k): v for k, v in sig.values.items()}
+    check(values == expected, "DBC Reason VAL_ %s, fail_reason.cc says %s" % (values, expected))
+    check(int(sig.max) == max(expected), "DBC Reason range max %s, last code %d" % (sig.max, max(expected)))
 
 
 def check_inputs(db, log_path, expected_path):
@@ -137,6 +155,7 @@ def main():
         return 1
     check_extensions(db, os.path.join(a.workdir, "ext.log"), os.path.join(a.workdir, "ext_expected.csv"))
     check_inputs(db, os.path.join(a.workdir, "inputs.log"), os.path.join(a.workdir, "inputs_expected.csv"))
+    check_reasons(db, os.path.join(a.workdir, "reasons.csv"))
     for log in ("ext.log", "inputs.log"):
         path = os.path.join(a.workdir, log)
         check_log2asc(path, len(read_log(path)))

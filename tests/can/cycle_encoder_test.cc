@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "reflo/can/cycle_decoder.h"
+#include "reflo/core/fail_reason.h"
 #include "reflo/core/pose2.h"
 #include "test_util.h"
 
@@ -230,13 +231,123 @@ TEST(ExtensionFramesTest, BadFramesRejected) {
   CovarianceFields c;
   TimestampFields t;
   EXPECT_EQ(DecodeQualityFrame(Frame(0x250, {0, 0, 0, 0, 0}), 0x250, &q), FrameCheck::kWrongDlc);
+  EXPECT_EQ(DecodeQualityFrame(Frame(0x250, {0, 0, 0, 0, 4, 0, 3, 0}), 0x250, &q), FrameCheck::kWrongDlc);
   EXPECT_EQ(DecodeQualityFrame(Frame(0x250, {0, 0, 0, 0, 9, 0}), 0x250, &q), FrameCheck::kOutOfRange);
+  // Reason byte: beyond the last code, and a reason on a localized (status 1-3) frame.
+  EXPECT_EQ(DecodeQualityFrame(Frame(0x250, {0, 0, 0, 0, 4, 0, kNumFailReasons}), 0x250, &q),
+            FrameCheck::kOutOfRange);
+  EXPECT_EQ(DecodeQualityFrame(Frame(0x250, {0, 0, 0, 0, 0, 0, 255}), 0x250, &q), FrameCheck::kOutOfRange);
+  EXPECT_EQ(DecodeQualityFrame(Frame(0x250, {0, 0, 0, 0, 2, 0, 3}), 0x250, &q), FrameCheck::kOutOfRange);
   EXPECT_EQ(DecodeQualityFrame(Frame(0x251, {0, 0, 0, 0, 0, 0}), 0x250, &q), FrameCheck::kWrongId);
   EXPECT_EQ(DecodeVelocityFrame(Frame(0x251, {0, 0}), 0x251, &v), FrameCheck::kWrongDlc);
   EXPECT_EQ(DecodeCovarianceFrame(Frame(0x252, {0, 0, 0, 0, 0x7F, 0, 0, 0}), 0x252, &c),
             FrameCheck::kOutOfRange);  // rho > 1
   EXPECT_EQ(DecodeTimestampFrame(Frame(0x253, {0, 0, 0, 0, 0xFF, 0xFF, 0xFF, 0}), 0x253, &t),
             FrameCheck::kOutOfRange);  // microseconds > 999999
+}
+
+TEST(ExtensionFramesTest, QualityFrameCarriesEveryReasonInByte6) {
+  for (FailReason reason : kAllFailReasons) {
+    for (uint8_t status : {0, 4, 5}) {
+      QualityFields q;
+      q.rms = 0.0123;
+      q.matched = 2;
+      q.detected = 5;
+      q.nav_status = status;
+      q.detail = kDetailPosePredicted;
+      q.reason = reason;
+      bool clamped = false;
+      const CanFrame f = EncodeQualityFrame(0x250, q, &clamped);
+      EXPECT_FALSE(clamped) << ToString(reason);
+      ASSERT_EQ(f.dlc, 7);
+      EXPECT_EQ(f.data[6], static_cast<int>(reason));
+      QualityFields back;
+      ASSERT_EQ(DecodeQualityFrame(f, 0x250, &back), FrameCheck::kOk) << ToString(reason);
+      EXPECT_EQ(back.reason, reason);
+      EXPECT_TRUE(back.has_reason);
+      EXPECT_EQ(back.nav_status, status);
+      EXPECT_EQ(back.detail, kDetailPosePredicted);
+      EXPECT_EQ(back.matched, 2);
+      EXPECT_NEAR(back.rms, 0.0123, 1e-12);
+    }
+  }
+}
+
+TEST(ExtensionFramesTest, QualityFrameOfDlc6StillDecodesWithoutReason) {
+  // The frame before the reason byte: rms 4.1 mm, 7 matched, 9 detected, status 4, pose predicted.
+  QualityFields q;
+  q.reason = FailReason::kJump;  // stale value from an earlier frame: overwritten
+  q.has_reason = true;
+  ASSERT_EQ(DecodeQualityFrame(Frame(0x250, {0x00, 0x29, 7, 9, 4, 1}), 0x250, &q), FrameCheck::kOk);
+  EXPECT_NEAR(q.rms, 0.0041, 1e-12);
+  EXPECT_EQ(q.matched, 7);
+  EXPECT_EQ(q.detected, 9);
+  EXPECT_EQ(q.nav_status, 4);
+  EXPECT_EQ(q.detail, kDetailPosePredicted);
+  EXPECT_EQ(q.reason, FailReason::kNone);
+  EXPECT_FALSE(q.has_reason);
+}
+
+TEST(ExtensionFramesTest, QualityEncoderNeverSendsAReasonItsDecoderRefuses) {
+  QualityFields q;
+  q.nav_status = 2;  // localized: no reason on the wire
+  q.reason = FailReason::kRms;
+  bool clamped = false;
+  CanFrame f = EncodeQualityFrame(0x250, q, &clamped);
+  EXPECT_EQ(f.data[6], 0);
+  EXPECT_TRUE(clamped);
+  q.nav_status = 4;
+  q.reason = static_cast<FailReason>(kNumFailReasons);  // not a code
+  clamped = false;
+  f = EncodeQualityFrame(0x250, q, &clamped);
+  EXPECT_EQ(f.data[6], 0);
+  EXPECT_TRUE(clamped);
+  QualityFields back;
+  EXPECT_EQ(DecodeQualityFrame(f, 0x250, &back), FrameCheck::kOk);
+}
+
+TEST(CycleEncoderTest, ReasonGoesFromTheResultToThePoseRecord) {
+  ExtensionFrameOptions ext;
+  ext.quality.enabled = true;
+  CycleEncoder encoder{SorlaFrameOptions(), ext};
+  CycleDecoder decoder(ext);
+  DecodedCycle c;
+  CycleFrames f;
+  LocalizationResult r = Result(NavStatus::kMismatch, 1, 2, 0.1);
+  r.reason = FailReason::kWeakGeometry;
+  ASSERT_EQ(encoder.Encode(r, &f), 4);
+  EXPECT_EQ(f[3].dlc, 7);
+  EXPECT_EQ(f[3].data[6], FailReasonCode(FailReason::kWeakGeometry));
+  EXPECT_EQ(f[3].data[5] & kDetailValueClamped, 0);
+  for (int i = 0; i < 4; ++i) ASSERT_FALSE(decoder.Add(f[i], 1.0, &c));
+  ASSERT_TRUE(decoder.Finish(&c));
+  ASSERT_TRUE(c.has_quality);
+  EXPECT_TRUE(c.quality.has_reason);
+  EXPECT_EQ(ToPoseRecord(c).reason, FailReason::kWeakGeometry);
+  // A localized result's stale reason is not sent, and the cycle says a value was clamped.
+  r = Result(NavStatus::kExcellent, 1, 2, 0.1);
+  r.reason = FailReason::kJump;
+  ASSERT_EQ(encoder.Encode(r, &f), 4);
+  EXPECT_EQ(f[3].data[6], 0);
+  EXPECT_NE(f[3].data[5] & kDetailValueClamped, 0);
+}
+
+TEST(CycleDecoderTest, BadReasonCodeIsCountedAndKeepsThePose) {
+  ExtensionFrameOptions ext;
+  CycleDecoder decoder(ext);
+  DecodedCycle c;
+  ASSERT_FALSE(decoder.Add(Frame(0x260, {1, 5, 1, 4}), 1.0, &c));
+  ASSERT_FALSE(decoder.Add(Frame(0x245, {0, 0, 0, 1, 0, 0, 0, 2}), 1.0, &c));
+  ASSERT_FALSE(decoder.Add(Frame(0x244, {0, 0, 0, 3}), 1.0, &c));
+  ASSERT_FALSE(decoder.Add(Frame(0x250, {0, 0x29, 7, 9, 4, 1, 200}), 1.0, &c));
+  ASSERT_TRUE(decoder.Finish(&c));
+  EXPECT_EQ(decoder.counters().out_of_range, 1u);
+  EXPECT_FALSE(c.has_quality);
+  EXPECT_EQ(c.position.x_mm, 2);
+  const PoseRecord r = ToPoseRecord(c);
+  EXPECT_EQ(r.status, NavStatus::kMismatch);
+  EXPECT_EQ(r.reason, FailReason::kNone);
+  EXPECT_EQ(r.matched, 0);
 }
 
 TEST(ExtensionFramesTest, TimestampCarriesMicroseconds) {

@@ -2,6 +2,7 @@
 // of those values, for the Python DBC checks (check_dbc.py):
 //   OUT_DIR/ext.log, ext_expected.csv        SORLA + all extension frames
 //   OUT_DIR/inputs.log, inputs_expected.csv  the input frames
+//   OUT_DIR/reasons.csv                      every FailReason: code,word (the DBC's VAL_ table)
 // Usage: can_write_sample_logs OUT_DIR
 #include <cmath>
 #include <cstdio>
@@ -13,11 +14,15 @@
 #include "reflo/can/can_output.h"
 #include "reflo/can/candump.h"
 #include "reflo/can/input_frames.h"
+#include "reflo/core/fail_reason.h"
 #include "reflo/core/pose2.h"
 
 namespace {
 
 using reflo::DegToRad;
+using reflo::FailReason;
+using reflo::kAllFailReasons;
+using reflo::kNumFailReasons;
 using reflo::LocalizationResult;
 using reflo::NavStatus;
 using reflo::Pose2;
@@ -35,15 +40,18 @@ int WriteExtensions(const std::string& dir) {
   if (csv == nullptr) return 1;
   std::fprintf(csv,
                "stamp,status,x,y,theta_deg,rms,matched,detected,vx,vy,omega,has_cov,sigma_x,sigma_y,rho,"
-               "sigma_theta_deg,counter,predicted\n");
+               "sigma_theta_deg,counter,predicted,reason\n");
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const NavStatus statuses[] = {NavStatus::kNotLocalized, NavStatus::kExcellent, NavStatus::kGood,
                                 NavStatus::kNormal,       NavStatus::kMismatch,  NavStatus::kFailure};
+  int unlocalized = 0;
   for (int k = 0; k < 36; ++k) {
     LocalizationResult r;
     r.stamp = 1700000000.0 + 0.05 * k + 0.0000004 * k;
     r.status = statuses[k % 6];
+    // Status 0/4/5 (18 cycles) take every reason code 1..11 in turn; status 1-3 none.
+    if (!reflo::IsLocalized(r.status)) r.reason = kAllFailReasons[1 + unlocalized++ % (kNumFailReasons - 1)];
     // Large and negative values, headings across +-180 deg.
     r.T_map_vehicle =
         Pose2(2000.0 * u(rng), 300.0 * u(rng), DegToRad(179.0 + 3.0 * u(rng)) * (k % 2 ? 1 : -1));
@@ -57,17 +65,27 @@ int WriteExtensions(const std::string& dir) {
     r.covariance << sx * sx, rho * sx * sy, 0, rho * sx * sy, sy * sy, 0, 0, 0, st * st;
     (*out)->Publish(r);
     const bool posed = r.status != NavStatus::kNotLocalized;
-    std::fprintf(csv, "%.6f,%d,%.6f,%.6f,%.6f,%.6f,%d,%d,%.6f,%.6f,%.6f,%d,%.7f,%.7f,%.6f,%.6f,%d,%d\n",
+    std::fprintf(csv, "%.6f,%d,%.6f,%.6f,%.6f,%.6f,%d,%d,%.6f,%.6f,%.6f,%d,%.7f,%.7f,%.6f,%.6f,%d,%d,%d\n",
                  r.stamp, static_cast<int>(r.status), posed ? r.T_map_vehicle.x : 0.0,
                  posed ? r.T_map_vehicle.y : 0.0, posed ? RadToDeg(r.T_map_vehicle.theta) : 0.0, r.rms,
                  r.matched, r.detected, r.velocity.x(), r.velocity.y(), r.velocity.z(),
                  r.has_covariance ? 1 : 0, sx, sy, rho, RadToDeg(st), k % 256,
-                 (r.status == NavStatus::kMismatch || r.status == NavStatus::kFailure) ? 1 : 0);
+                 (r.status == NavStatus::kMismatch || r.status == NavStatus::kFailure) ? 1 : 0,
+                 reflo::FailReasonCode(r.reason));
   }
   std::fclose(csv);
   const reflo::Status s = (*out)->Close();
   if (!s.ok()) return std::fprintf(stderr, "%s\n", s.message().c_str()), 1;
   return 0;
+}
+
+int WriteReasons(const std::string& dir) {
+  std::FILE* csv = std::fopen((dir + "/reasons.csv").c_str(), "w");
+  if (csv == nullptr) return 1;
+  std::fprintf(csv, "code,word\n");
+  for (FailReason r : kAllFailReasons)
+    std::fprintf(csv, "%d,%s\n", reflo::FailReasonCode(r), reflo::ToString(r));
+  return std::fclose(csv) == 0 ? 0 : 1;
 }
 
 int WriteInputs(const std::string& dir) {
@@ -108,5 +126,6 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (WriteExtensions(argv[1]) != 0) return 1;
+  if (WriteReasons(argv[1]) != 0) return 1;
   return WriteInputs(argv[1]);
 }

@@ -66,8 +66,8 @@ class CycleDecoder {
 };
 
 // The pose CSV row of a decoded cycle: x, y in m, theta in rad (normalised),
-// status from 0x260; rms and matched from the quality frame when the log has
-// one, else 0.
+// status from 0x260; rms, matched and (status 0/4/5) the reason from the
+// quality frame when the log has one, else 0 / kNone.
 PoseRecord ToPoseRecord(const DecodedCycle& cycle);
 
 }  // namespace reflo::can

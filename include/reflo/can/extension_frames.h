@@ -3,8 +3,10 @@
 // 0x244-0x24A/0x25F/0x260). Big-endian like SORLA's; calib/reflo.dbc
 // describes every signal.
 //
-//   quality    DLC 6: rms uint16 0.1 mm | matched u8 | detected u8 |
-//                     nav status u8 | detail flags u8 (StatusDetail bits)
+//   quality    DLC 7: rms uint16 0.1 mm | matched u8 | detected u8 |
+//                     nav status u8 | detail flags u8 (StatusDetail bits) |
+//                     reason u8 (FailReasonCode, fail_reason.h; 0 on status 1-3).
+//                     Decoders also take the older DLC 6 frame, without the reason.
 //   velocity   DLC 6: vx int16 mm/s | vy int16 mm/s | omega int16 mrad/s
 //                     (vehicle frame)
 //   covariance DLC 8: sigma_x u16 0.1 mm | sigma_y u16 0.1 mm |
@@ -22,6 +24,7 @@
 #include "reflo/can/quantize.h"
 #include "reflo/can/sorla_frames.h"
 #include "reflo/common/status.h"
+#include "reflo/core/fail_reason.h"
 
 namespace reflo::can {
 
@@ -57,6 +60,12 @@ struct QualityFields {
   int detected = 0;
   uint8_t nav_status = 0;
   uint8_t detail = 0;  // StatusDetail bits
+  // Why the scan is not localized (status 0/4/5). The encoder sends kNone on
+  // status 1-3, and kNone with kDetailValueClamped for a value outside FailReason.
+  FailReason reason = FailReason::kNone;
+  // Decoding: true when the frame carried the reason byte (DLC 7). A DLC 6
+  // frame, from before it, leaves reason kNone: unknown, not "localized".
+  bool has_reason = false;
 };
 
 struct VelocityFields {
