@@ -1,10 +1,13 @@
-// Pose CSV (interfaces.md section 6).
+// Pose CSV (interfaces.md sections 6 and 9).
 #include "reflo/io/pose_csv.h"
 
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <optional>
+#include <string>
 
+#include "reflo/core/fail_reason.h"
 #include "reflo/io/atomic_file.h"
 #include "text_util.h"
 
@@ -14,15 +17,31 @@ namespace {
 
 constexpr const char* kColumns[] = {"stamp", "x", "y", "theta", "status", "rms", "matched"};
 constexpr int kNumColumns = 7;
+constexpr const char* kReasonColumn = "reason";
+
+bool ValidReason(FailReason reason) { return static_cast<int>(reason) < kNumFailReasons; }
+
+// "no_detections, few_detections, ...": every word a reason cell may hold.
+std::string ReasonWords() {
+  std::string words;
+  for (FailReason r : kAllFailReasons) {
+    if (r == FailReason::kNone) continue;
+    if (!words.empty()) words += ", ";
+    words += ToString(r);
+  }
+  return words;
+}
 
 class PoseCsvWriterImpl : public PoseCsvWriter {
  public:
-  PoseCsvWriterImpl(std::unique_ptr<AtomicFileWriter> file, std::vector<std::string> extra)
-      : file_(std::move(file)), extra_(std::move(extra)) {}
+  PoseCsvWriterImpl(std::unique_ptr<AtomicFileWriter> file, std::vector<std::string> extra,
+                    ReasonColumn reason)
+      : file_(std::move(file)), extra_(std::move(extra)), reason_(reason == ReasonColumn::kWrite) {}
 
   Status WriteHeader() {
     std::string header = "stamp,x,y,theta,status,rms,matched";
     for (const auto& name : extra_) header += "," + name;
+    if (reason_) header += std::string(",") + kReasonColumn;
     header += "\n";
     return Put(header);
   }
@@ -41,6 +60,15 @@ class PoseCsvWriterImpl : public PoseCsvWriter {
     }
     const int status = static_cast<int>(r.status);
     if (status < 0 || status > 5) return Status::Internal(file_->path() + ": status out of range");
+    if (!ValidReason(r.reason)) return Status::Internal(file_->path() + ": reason code out of range");
+    if (r.reason != FailReason::kNone && IsLocalized(r.status)) {
+      return Status::Internal(file_->path() + ": reason '" + ToString(r.reason) +
+                              "' on a localized row (status " + std::to_string(status) + ")");
+    }
+    if (r.reason != FailReason::kNone && !reason_) {
+      return Status::Internal(file_->path() + ": reason '" + ToString(r.reason) +
+                              "' for a file written without the reason column");
+    }
     char buffer[256];
     const int n =
         std::snprintf(buffer, sizeof(buffer), "%.6f,%.6f,%.6f,%.7f,%d,%.6f,%d", r.stamp, r.T_map_vehicle.x,
@@ -51,6 +79,10 @@ class PoseCsvWriterImpl : public PoseCsvWriter {
     }
     line_ = buffer;
     for (const auto& [name, value] : r.extra) line_ += "," + io_internal::FormatShortest(value);
+    if (reason_) {
+      line_ += ',';
+      line_ += ToString(r.reason);  // "" for kNone: the cell stays empty
+    }
     line_ += "\n";
     return Put(line_);
   }
@@ -76,6 +108,7 @@ class PoseCsvWriterImpl : public PoseCsvWriter {
 
   std::unique_ptr<AtomicFileWriter> file_;
   std::vector<std::string> extra_;
+  const bool reason_;  // the last column is `reason`
   std::string line_;
   bool closed_ = false;
 };
@@ -83,15 +116,18 @@ class PoseCsvWriterImpl : public PoseCsvWriter {
 }  // namespace
 
 StatusOr<std::unique_ptr<PoseCsvWriter>> PoseCsvWriter::Open(const std::string& path,
-                                                             const std::vector<std::string>& extra_columns) {
+                                                             const std::vector<std::string>& extra_columns,
+                                                             ReasonColumn reason) {
   for (const auto& name : extra_columns) {
     if (name.empty() || name.find_first_of(",\n\r") != std::string::npos) {
       return Status::InvalidInput("bad extra pose column name '" + name + "'");
     }
+    // The reader takes a last column `reason` for the reason: an extra of that name would not read back.
+    if (name == kReasonColumn) return Status::InvalidInput("extra pose column 'reason' is reserved");
   }
   auto file = AtomicFileWriter::Open(path);
   if (!file.ok()) return file.status();
-  auto writer = std::make_unique<PoseCsvWriterImpl>(std::move(*file), extra_columns);
+  auto writer = std::make_unique<PoseCsvWriterImpl>(std::move(*file), extra_columns, reason);
   Status s = writer->WriteHeader();
   if (!s.ok()) return s;
   return std::unique_ptr<PoseCsvWriter>(std::move(writer));
@@ -109,10 +145,17 @@ StatusOr<std::vector<PoseRecord>> ReadPoseCsv(const std::string& path) {
   for (int i = 0; header_ok && i < kNumColumns; ++i) header_ok = io_internal::Trim(fields[i]) == kColumns[i];
   if (!header_ok)
     return InputError(path, 1, "expected the header 'stamp,x,y,theta,status,rms,matched[,...]'");
+  // The reason column, when there is one, is the last (section 9: after the others).
+  const bool has_reason = fields.size() > kNumColumns && io_internal::Trim(fields.back()) == kReasonColumn;
+  const size_t num_extra = fields.size() - kNumColumns - (has_reason ? 1 : 0);
   std::vector<std::string> extra_names;
-  for (size_t i = kNumColumns; i < fields.size(); ++i) {
+  for (size_t i = kNumColumns; i < kNumColumns + num_extra; ++i) {
     const std::string_view name = io_internal::Trim(fields[i]);
     if (name.empty()) return InputError(path, 1, "empty column name " + std::to_string(i + 1));
+    if (name == kReasonColumn) {
+      return InputError(path, 1,
+                        "column 'reason' must be the last, found it at column " + std::to_string(i + 1));
+    }
     extra_names.emplace_back(name);
   }
   const size_t num_fields = fields.size();
@@ -167,6 +210,20 @@ StatusOr<std::vector<PoseRecord>> ReadPoseCsv(const std::string& path) {
                           extra_names[i] + " '" + std::string(f.substr(0, 40)) + "' is not a number");
       }
       r.extra.emplace_back(extra_names[i], value);
+    }
+    if (has_reason) {
+      const std::string_view word = io_internal::Trim(fields.back());
+      const std::optional<FailReason> reason = ParseFailReason(word);
+      if (!reason) {
+        return InputError(path, n,
+                          "reason '" + std::string(word.substr(0, 40)) + "' is not one of " + ReasonWords());
+      }
+      if (*reason != FailReason::kNone && IsLocalized(r.status)) {
+        return InputError(path, n,
+                          "reason '" + std::string(word) + "' on a localized row (status " +
+                              std::to_string(status) + "; the reason is for status 0, 4 and 5)");
+      }
+      r.reason = *reason;
     }
     records.push_back(std::move(r));
   }

@@ -96,7 +96,8 @@ Status WriteScenario(const Scenario& scenario, const std::string& dir, int max_s
 
   auto scans = ScanWriter::Open(base + "scans.log");
   if (!scans.ok()) return scans.status();
-  auto truth = PoseCsvWriter::Open(base + "truth.csv");
+  // Truth is always "localized": no reason column (the reader accepts files without it).
+  auto truth = PoseCsvWriter::Open(base + "truth.csv", {}, PoseCsvWriter::ReasonColumn::kOmit);
   if (!truth.ok()) return truth.status();
   ScanSimulator sim(scenario, scenario.seed);
   Scan scan;

@@ -98,6 +98,37 @@ TEST(CanDecodeCliTest, JsonSummaryAndCaptureRate) {
   EXPECT_NE(text.find("\n0.100000,5.396000,-0.136000,"), std::string::npos);  // cycle 1 at 10 Hz
 }
 
+// One cycle of SORLA frames with status `status` (0x260 byte 3), then `quality` (0x250 data, hex).
+std::string Cycle(const std::string& stamp, int status, const std::string& quality) {
+  return "(" + stamp + ") can0 260#0105010" + std::to_string(status) + "\n(" + stamp +
+         ") can0 245#FFFFFF8B0000149B\n(" + stamp + ") can0 244#FFFFFED2\n(" + stamp + ") can0 250#" +
+         quality + "\n";
+}
+
+TEST(CanDecodeCliTest, QualityFrameReasonsReachThePoseCsv) {
+  const std::string dir = TempDir("cli_reason");
+  // Status 4 no_association (code 3), status 1 (0), status 5 with code 12 (none such: a bad frame).
+  Write(dir + "/q.log", Cycle("1.000000", 4, "00290709040103") + Cycle("1.050000", 1, "00290709010000") +
+                            Cycle("1.100000", 5, "0029070905010C"));
+  CliRun r = Reflo("can-decode " + dir + "/q.log --poses_out=" + dir + "/q.csv");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  // The bad code is reported like any bad frame: its line, and counted.
+  EXPECT_NE(r.output.find("q.log:12: value out of range"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("1 bad lines"), std::string::npos) << r.output;
+  EXPECT_EQ(ReadFile(dir + "/q.csv"),
+            "stamp,x,y,theta,status,rms,matched,reason\n"
+            "1.000000,5.275000,-0.117000,-0.0527089,4,0.004100,7,no_association\n"
+            "1.050000,5.275000,-0.117000,-0.0527089,1,0.004100,7,\n"
+            "1.100000,5.275000,-0.117000,-0.0527089,5,0.000000,0,\n");
+  // DLC 6 quality frames (older logs) carry no reason: the column is left out, not filled with "none".
+  Write(dir + "/old.log", Cycle("1.000000", 4, "002907090401"));
+  r = Reflo("can-decode " + dir + "/old.log --json --poses_out=" + dir + "/old.csv");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("\"bad_lines\": 0,"), std::string::npos) << r.output;
+  EXPECT_EQ(ReadFile(dir + "/old.csv"),
+            "stamp,x,y,theta,status,rms,matched\n1.000000,5.275000,-0.117000,-0.0527089,4,0.004100,7\n");
+}
+
 TEST(LocalizeCanCliTest, MissingInterfaceIsExit2WithoutOutput) {
   const std::string dir = TempDir("cli_localize");
   CliRun r = Reflo("simulate --scenario=corridor_1.4 --max_scans=3 --out_dir=" + dir + "/sim");

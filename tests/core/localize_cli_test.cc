@@ -74,7 +74,7 @@ TEST_F(LocalizeCliTest, WritesOneRowPerScan) {
   std::string err;
   ASSERT_EQ(Run(Common(), &err), 0) << err;
   const std::string csv = Slurp(Out());
-  EXPECT_EQ(csv.rfind("stamp,x,y,theta,status,rms,matched,detected,vx,vy,omega,cov_xx,cov_yy,cov_tt\n", 0), 0u) << csv;
+  EXPECT_EQ(csv.rfind("stamp,x,y,theta,status,rms,matched,detected,vx,vy,omega,cov_xx,cov_yy,cov_tt,reason\n", 0), 0u) << csv;
   EXPECT_EQ(Lines(csv), kScans + 1);
   EXPECT_NE(err.find(std::to_string(kScans) + " scans"), std::string::npos) << err;
   EXPECT_NE(err.find("scans/s"), std::string::npos) << err;

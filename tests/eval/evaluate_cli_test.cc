@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <string>
+#include <utility>
 
 #include "../io/test_util.h"
 #include "reflo/io/map_io.h"
@@ -74,6 +75,39 @@ TEST(EvaluateCli, PerfectPoseFileGivesZeroError) {
   ASSERT_EQ(table.exit_code, 0) << table.err;
   EXPECT_NE(table.out.find("position error (mm)"), std::string::npos) << table.out;
   EXPECT_NE(table.out.find("100.00 %"), std::string::npos) << table.out;
+}
+
+// Pose CSVs now end with `reason` (interfaces.md section 9); truth files, older
+// outputs and the simulator's truth.csv do not. evaluate reads every pairing.
+TEST(EvaluateCli, ReadsPoseFilesWithAndWithoutTheReasonColumn) {
+  TempDir dir;
+  const std::string truth = dir.File("truth.csv");
+  const std::string poses = dir.File("poses.csv");
+  auto t = PoseCsvWriter::Open(truth, {}, PoseCsvWriter::ReasonColumn::kOmit);
+  auto p = PoseCsvWriter::Open(poses);
+  ASSERT_TRUE(t.ok() && p.ok());
+  for (int i = 0; i < 40; ++i) {
+    PoseRecord r;
+    r.stamp = 1700000000.049965 + 0.05 * i;
+    r.T_map_vehicle = Pose2(1.0 + 0.07 * i, -0.5, 0.0);
+    r.status = NavStatus::kExcellent;
+    ASSERT_TRUE((*t)->Write(r).ok());
+    if (i % 4 == 0) {  // 10 of 40 not localized, each with its reason
+      r.status = NavStatus::kMismatch;
+      r.reason = FailReason::kJump;
+    }
+    ASSERT_TRUE((*p)->Write(r).ok());
+  }
+  ASSERT_TRUE((*t)->Close().ok() && (*p)->Close().ok());
+  ASSERT_EQ(testing::ReadText(truth).rfind("stamp,x,y,theta,status,rms,matched\n", 0), 0u);
+  ASSERT_EQ(testing::ReadText(poses).rfind("stamp,x,y,theta,status,rms,matched,reason\n", 0), 0u);
+  for (const auto& [a, b] : {std::pair{poses, truth}, std::pair{truth, poses}, std::pair{poses, poses}}) {
+    const CliRun run = Evaluate(dir, "--json --poses=" + a + " --truth=" + b);
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+    EXPECT_NE(run.out.find("\"scans\": 40"), std::string::npos) << run.out;
+  }
+  const CliRun run = Evaluate(dir, "--json --poses=" + poses + " --truth=" + truth);
+  EXPECT_NE(run.out.find("\"localized_share\": 0.750000,"), std::string::npos) << run.out;
 }
 
 TEST(EvaluateCli, OffsetPosesAndMapAndMountComparison) {

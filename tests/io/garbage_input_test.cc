@@ -28,7 +28,8 @@ const char* const kValid[] = {
     "#File type: reflector_map\n1\t1338\t-1666\n2\t8510\t-1728\n3\t13280\t-1803\n",
     "1 1338 -1666 1 0 80 0\n2 8510 -1728 1 0 80 0\n3 13280 -1803 1 0 80 0\n",
     "# reflo-mount 1\nlidar_in_vehicle: {x: 0.5, y: 0, yaw: 0}\nsigma: {x: 0.001, y: 0.001, yaw: 0.0002}\n",
-    "stamp,x,y,theta,status,rms,matched,host_stamp\n1.0,1,2,0.1,1,0.002,5,3.5\n2.0,1,2,0.1,4,0.002,0,4.5\n",
+    "stamp,x,y,theta,status,rms,matched,host_stamp,reason\n1.0,1,2,0.1,1,0.002,5,3.5,\n"
+    "2.0,1,2,0.1,4,0.002,0,4.5,no_association\n",
     "stamp,v,omega\n1.0,1.2,0.05\n1.01,1.2,0.05\n",
 };
 
@@ -114,7 +115,7 @@ TEST(GarbageInput, DamagedAndRandomFilesNeverCrash) {
       }
     }
   }
-  // Most damaged files must be refused, not silently accepted (measured: 2,449
+  // Most damaged files must be refused, not silently accepted (measured: 2,453
   // of 2,700 = 91%; a flipped digit inside a number is often still valid).
   // Bound: half, a wide margin that still fails a reader that accepts anything.
   std::printf("rejected %d of %d damaged files\n", rejected, total);

@@ -6,7 +6,10 @@
 // 0x244) becomes one pose CSV row: status from 0x260, x, y in m, theta in rad.
 // Stamps: the candump stamp of the cycle's 0x260 frame; for the SORLA text
 // capture (no stamps) cycle_index / --scan_rate_hz. rms and matched come from
-// reflo's quality frame when the log has one, else 0.
+// reflo's quality frame when the log has one, else 0. The `reason` column
+// (interfaces.md section 9) is written when the log's quality frames carry the
+// reason byte (DLC 7); without them the reason is unknown, and the CSV says so
+// by leaving the column out rather than writing empty cells that mean "none".
 // Bad lines are counted and reported; exit 2 only when the file is unusable.
 #include <gflags/gflags.h>
 
@@ -72,7 +75,12 @@ int RunCanDecode() {
   if (!log.ok()) return Fail(kName, log.status());
 
   if (!FLAGS_poses_out.empty()) {
-    StatusOr<std::unique_ptr<PoseCsvWriter>> writer = PoseCsvWriter::Open(FLAGS_poses_out);
+    bool reasons_known = false;
+    for (const can::DecodedCycle& cycle : log->cycles)
+      reasons_known |= cycle.has_quality && cycle.quality.has_reason;
+    StatusOr<std::unique_ptr<PoseCsvWriter>> writer = PoseCsvWriter::Open(
+        FLAGS_poses_out, {},
+        reasons_known ? PoseCsvWriter::ReasonColumn::kWrite : PoseCsvWriter::ReasonColumn::kOmit);
     if (!writer.ok()) return Fail(kName, writer.status());
     for (const can::DecodedCycle& cycle : log->cycles) {
       const Status s = (*writer)->Write(can::ToPoseRecord(cycle));
