@@ -107,11 +107,18 @@ LocalizationResult LivePipeline::Stale(NavStatus status, double stamp) const {
   }
   r.stamp = stamp;
   r.status = status;
+  // Whatever the track's last reason was, this result is not the localizer's verdict on a scan.
+  r.reason = FailReason::kInvalidScan;
   r.matched = 0;
   r.detected = 0;
   r.detections = nullptr;
   r.associations = nullptr;
   return r;
+}
+
+void LivePipeline::CountReason(FailReason reason) {
+  const uint8_t code = FailReasonCode(reason);
+  if (code < counters_.reasons.size()) ++counters_.reasons[code];
 }
 
 void LivePipeline::PushOutcome(ScanOutcome&& outcome, bool can) {
@@ -178,6 +185,10 @@ void LivePipeline::LocalizeLoop() {
       o.fate = ScanFate::kDroppedOverload;
       o.result = Stale(NavStatus::kMismatch, o.end_stamp);
       o.scan = std::move(d);
+      {
+        std::lock_guard<std::mutex> l(stats_mu_);
+        CountReason(o.result.reason);
+      }
       PushOutcome(std::move(o), false);
     }
     dropped.clear();
@@ -228,6 +239,7 @@ void LivePipeline::LocalizeLoop() {
       counters_.dropped_flags += flags;
       counters_.defect += defect;
       counters_.partial += s.partial ? 1 : 0;
+      CountReason(o.result.reason);
     }
     o.scan = std::move(s);
     PushOutcome(std::move(o), true);

@@ -9,3 +9,8 @@ add_test(NAME cli_online_binary_has_no_ceres
 if ldd '$<TARGET_FILE:reflo>' | grep -qi cholmod; then echo 'reflo loads CHOLMOD'; exit 1; fi; \
 if ! nm -C '$<TARGET_FILE:reflo-refine>' | grep -q 'ceres::Solve'; then echo 'no Ceres in reflo-refine: the check is blind'; exit 1; fi; \
 echo 'reflo: no Ceres, no CHOLMOD; reflo-refine: Ceres'")
+
+# The summary lines' per-reason counts: a unit test of the reflo command's own helper.
+reflo_add_test(cli_reason_counts_test SOURCES reason_counts_test.cc ${CMAKE_SOURCE_DIR}/tools/reflo/reason_counts.cc
+               LIBS reflo_core)
+target_include_directories(cli_reason_counts_test PRIVATE ${CMAKE_SOURCE_DIR}/tools/reflo)

@@ -5,12 +5,14 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <unistd.h>
 
 #include <gtest/gtest.h>
 
+#include "reflo/core/fail_reason.h"
 #include "synthetic_scan.h"
 
 namespace reflo {
@@ -78,6 +80,7 @@ TEST_F(LocalizeCliTest, WritesOneRowPerScan) {
   EXPECT_EQ(Lines(csv), kScans + 1);
   EXPECT_NE(err.find(std::to_string(kScans) + " scans"), std::string::npos) << err;
   EXPECT_NE(err.find("scans/s"), std::string::npos) << err;
+  EXPECT_NE(err.find("reasons: none\n"), std::string::npos) << err;  // every scan localized
   // Every row is a fix at the last-beam time; the vehicle drives 1 m/s along x.
   std::istringstream rows(csv);
   std::string header, row;
@@ -87,6 +90,7 @@ TEST_F(LocalizeCliTest, WritesOneRowPerScan) {
     double stamp, x, y, theta;
     int status;
     ASSERT_EQ(std::sscanf(row.c_str(), "%lf,%lf,%lf,%lf,%d", &stamp, &x, &y, &theta, &status), 5) << row;
+    EXPECT_EQ(row.back(), ',') << "a localized row's reason is empty: " << row;
     EXPECT_GE(status, 1);
     EXPECT_LE(status, 3);
     EXPECT_NEAR(stamp, 100.05 + 0.05 * i, 1e-3);
@@ -99,6 +103,56 @@ TEST_F(LocalizeCliTest, WritesOneRowPerScan) {
     EXPECT_NEAR(y, 4.0, tol) << i;
     EXPECT_NEAR(theta, 0.0, 0.002) << i;
   }
+}
+
+// A scan log without a single reflector (a plain wall, 4 m, intensity far below
+// extraction.min_intensity): no row can be localized, and every one must say why
+// in the last column, with the summary counting those words.
+// Passes once the localizer fills LocalizationResult::reason; until then its
+// rows have an empty reason and the first expectation below fails.
+TEST_F(LocalizeCliTest, EveryNotLocalizedRowSaysWhy) {
+  const std::string scans = dir_ + "/no_reflectors.log";
+  {
+    std::ofstream s(scans);
+    s.precision(12);
+    s << "# reflo-scans 1\n";
+    for (int i = 0; i < kScans; ++i) {
+      s << 100.0 + 0.05 * i << ' ' << -kPi << ' ' << 2.0 * kPi / 1440 << ' ' << 0.05 / 1440 << " 1440";
+      for (int k = 0; k < 1440; ++k) s << " 4.0";
+      for (int k = 0; k < 1440; ++k) s << " 100";
+      s << '\n';
+    }
+  }
+  std::string err;
+  ASSERT_EQ(Run("localize --map=" + dir_ + "/map.yaml --scans=" + scans + " --poses_out=" + Out(), &err), 0)
+      << err;
+  std::istringstream rows(Slurp(Out()));
+  std::string header, row;
+  std::getline(rows, header);
+  ASSERT_EQ(header.substr(header.rfind(',') + 1), "reason") << header;
+  int n = 0;
+  uint64_t counts[kNumFailReasons] = {};
+  while (std::getline(rows, row)) {
+    ++n;
+    int status = -1;
+    double v[4];
+    ASSERT_EQ(std::sscanf(row.c_str(), "%lf,%lf,%lf,%lf,%d", &v[0], &v[1], &v[2], &v[3], &status), 5) << row;
+    EXPECT_TRUE(status == 0 || status == 4 || status == 5) << row;
+    const std::string word = row.substr(row.rfind(',') + 1);
+    EXPECT_FALSE(word.empty()) << "status " << status << " without a reason: " << row;
+    const std::optional<FailReason> reason = ParseFailReason(word);
+    ASSERT_TRUE(reason.has_value()) << word;
+    ++counts[FailReasonCode(*reason)];
+  }
+  EXPECT_EQ(n, kScans);
+  // The summary counts what the CSV says.
+  std::string expected = "reasons:";
+  for (FailReason r : kAllFailReasons) {
+    if (r == FailReason::kNone || counts[FailReasonCode(r)] == 0) continue;
+    expected += std::string(" ") + ToString(r) + "=" + std::to_string(counts[FailReasonCode(r)]);
+  }
+  if (expected == "reasons:") expected += " none";
+  EXPECT_NE(err.find(expected + "\n"), std::string::npos) << expected << "\n" << err;
 }
 
 TEST_F(LocalizeCliTest, UsageErrorsExitTwoWithoutOutput) {

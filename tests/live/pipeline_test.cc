@@ -3,17 +3,20 @@
 // long, faster-than-real-time memory check.
 #include <unistd.h>
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <fstream>
 #include <mutex>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "live_test_util.h"
+#include "reflo/core/fail_reason.h"
 #include "reflo/core/localizer.h"
 #include "reflo/live/live_pipeline.h"
 #include "reflo/live/net.h"
@@ -30,7 +33,9 @@ using testing::WaitFor;
 
 // Localizer stand-in: fixed pose, optional delay per scan. With permits set
 // (>= 0), each Process() waits for one permit, so a test decides when the
-// localizer is busy instead of racing a sleep against the scheduler.
+// localizer is busy instead of racing a sleep against the scheduler. Status
+// and reason of the k-th Process() come from script_ when it has a k-th entry
+// (set before Start()), else status 1.
 class ScriptedLocalizer : public Localizer {
  public:
   explicit ScriptedLocalizer(double delay_s = 0.0) : delay_s_(delay_s) {}
@@ -43,7 +48,9 @@ class ScriptedLocalizer : public Localizer {
     if (delay_s_ > 0) std::this_thread::sleep_for(std::chrono::duration<double>(delay_s_));
     result_.stamp = scan.EndTime();
     result_.T_map_vehicle = Pose2(1.0 + processed_ * 0.01, 2.0, 0.1);
-    result_.status = NavStatus::kExcellent;
+    const size_t k = static_cast<size_t>(processed_.load());
+    result_.status = k < script_.size() ? script_[k].first : NavStatus::kExcellent;
+    result_.reason = k < script_.size() ? script_[k].second : FailReason::kNone;
     result_.velocity = Eigen::Vector3d(0.2, 0.0, 0.0);
     result_.matched = 5;
     ++processed_;
@@ -61,6 +68,7 @@ class ScriptedLocalizer : public Localizer {
   std::atomic<int> permits_{-1};  // -1: no gate
   Pose2 set_pose_;
   double set_pose_stamp_ = 0;
+  std::vector<std::pair<NavStatus, FailReason>> script_;
 
  private:
   double delay_s_;
@@ -75,7 +83,7 @@ class RecordingSinks : public PipelineSinks {
   }
   void Log(const ScanOutcome& o) override {
     std::lock_guard<std::mutex> l(mu);
-    rows.push_back({o.end_stamp, o.fate, o.result.status});
+    rows.push_back({o.end_stamp, o.fate, o.result.status, o.result.reason});
   }
   void SaveState(const LocalizationResult& r) override {
     std::lock_guard<std::mutex> l(mu);
@@ -85,6 +93,7 @@ class RecordingSinks : public PipelineSinks {
     double stamp;
     ScanFate fate;
     NavStatus status;
+    FailReason reason;
   };
   std::mutex mu;
   std::vector<LocalizationResult> can;
@@ -132,8 +141,11 @@ TEST(LivePipelineTest, EveryScanIsLoggedInOrderAndTheNewestWinsUnderOverload) {
     // Dropped after a processed scan: the prediction, status 4.
     if (!newest_or_first) {
       EXPECT_EQ(sinks.rows[i].status, NavStatus::kMismatch) << i;
+      EXPECT_EQ(sinks.rows[i].reason, FailReason::kInvalidScan) << i;  // never reached the localizer
     }
   }
+  EXPECT_EQ(c.reasons[FailReasonCode(FailReason::kInvalidScan)], 30u);
+  EXPECT_EQ(c.reasons[FailReasonCode(FailReason::kNone)], 10u);
 }
 
 TEST(LivePipelineTest, StatusFlagsDropOrDegradeTheScan) {
@@ -154,9 +166,65 @@ TEST(LivePipelineTest, StatusFlagsDropOrDegradeTheScan) {
   ASSERT_EQ(sinks.rows.size(), 4u);
   EXPECT_EQ(sinks.rows[1].fate, ScanFate::kDroppedFlags);
   EXPECT_EQ(sinks.rows[1].status, NavStatus::kMismatch);
+  EXPECT_EQ(sinks.rows[1].reason, FailReason::kInvalidScan);
   EXPECT_EQ(sinks.rows[2].fate, ScanFate::kDeviceDefect);
   EXPECT_EQ(sinks.rows[2].status, NavStatus::kFailure);
+  EXPECT_EQ(sinks.rows[2].reason, FailReason::kInvalidScan);
   EXPECT_EQ(sinks.rows[3].fate, ScanFate::kProcessed);
+  EXPECT_EQ(sinks.rows[3].reason, FailReason::kNone);
+}
+
+TEST(LivePipelineTest, ReasonsReachTheSinksAndAreCountedPerDeliveredScan) {
+  ScriptedLocalizer localizer;
+  localizer.script_ = {{NavStatus::kNotLocalized, FailReason::kNoDetections},
+                       {NavStatus::kExcellent, FailReason::kNone},
+                       {NavStatus::kMismatch, FailReason::kWeakGeometry},
+                       {NavStatus::kFailure, FailReason::kJump},
+                       {NavStatus::kMismatch, FailReason::kWeakGeometry}};
+  RecordingSinks sinks;
+  LivePipeline p(PipelineOptions{}, &localizer, &sinks);
+  p.Start();
+  // One at a time (no overload drops): five processed, one dropped by its status flags.
+  for (int j = 0; j < 6; ++j) {
+    p.Submit(DeliveredNow(j, j == 3 ? 1u << 2 : 0u));
+    ASSERT_TRUE(WaitFor([&] { return p.counters().processed + p.counters().dropped_flags == j + 1u; }, 2.0));
+  }
+  p.Stop();
+  const PipelineCounters c = p.counters();
+  std::array<uint64_t, kNumFailReasons> expected{};
+  expected[FailReasonCode(FailReason::kNone)] = 1;
+  expected[FailReasonCode(FailReason::kNoDetections)] = 1;
+  expected[FailReasonCode(FailReason::kWeakGeometry)] = 2;
+  expected[FailReasonCode(FailReason::kJump)] = 1;
+  expected[FailReasonCode(FailReason::kInvalidScan)] = 1;  // the flag-dropped scan
+  EXPECT_EQ(c.reasons, expected);
+  std::lock_guard<std::mutex> l(sinks.mu);
+  ASSERT_EQ(sinks.rows.size(), 6u);
+  const FailReason rows[] = {FailReason::kNoDetections, FailReason::kNone, FailReason::kWeakGeometry,
+                             FailReason::kInvalidScan,  FailReason::kJump, FailReason::kWeakGeometry};
+  for (size_t i = 0; i < 6; ++i) EXPECT_EQ(sinks.rows[i].reason, rows[i]) << i;
+  // What went on the bus carries the reason too (the quality frame's byte 6): each
+  // published result that of its scan's row; a silence prediction between two scans
+  // (a slow scheduler) says invalid_scan.
+  ASSERT_FALSE(sinks.can.empty());
+  size_t matched = 0;
+  for (const LocalizationResult& r : sinks.can) {
+    bool found = false;
+    for (const auto& row : sinks.rows) {
+      if (row.stamp != r.stamp) continue;
+      EXPECT_EQ(r.reason, row.reason) << r.stamp;
+      found = true;
+    }
+    if (!found) {
+      EXPECT_EQ(r.reason, FailReason::kInvalidScan) << r.stamp;
+    }
+    matched += found ? 1 : 0;
+  }
+  EXPECT_GE(matched, 1u);
+  // The last scan is the newest of its batch: always published.
+  bool last_published = false;
+  for (const LocalizationResult& r : sinks.can) last_published |= r.stamp == sinks.rows.back().stamp;
+  EXPECT_TRUE(last_published);
 }
 
 TEST(LivePipelineTest, SilencePublishesThePredictionWithStatus4Then5) {
@@ -173,6 +241,7 @@ TEST(LivePipelineTest, SilencePublishesThePredictionWithStatus4Then5) {
   ASSERT_GE(sinks.can.size(), 4u);
   EXPECT_EQ(sinks.can[0].status, NavStatus::kExcellent);
   EXPECT_EQ(sinks.can[1].status, NavStatus::kMismatch);  // first silence: predicting
+  EXPECT_EQ(sinks.can[1].reason, FailReason::kInvalidScan);               // no scan came
   EXPECT_GT(sinks.can[1].T_map_vehicle.x, sinks.can[0].T_map_vehicle.x);  // moved at 0.2 m/s
   EXPECT_EQ(sinks.can.back().status, NavStatus::kFailure);  // lost after 0.3 s
   EXPECT_EQ(sinks.rows.size(), 1u);  // silence writes no CSV rows

@@ -17,6 +17,7 @@
 #include <gtest/gtest.h>
 
 #include "live_test_util.h"
+#include "reflo/core/fail_reason.h"
 #include "reflo/io/pose_csv.h"
 #include "reflo/io/scan_log.h"
 #include "reflo/live/fake_r2000.h"
@@ -196,6 +197,26 @@ TEST(RunCliTest, EndToEndPosesMatchTruthAndTheCanLogCarriesThem) {
   // Results superseded in a burst (scheduling delays on a loaded machine) go
   // out only as the newest one, so not every row has its own frame.
   EXPECT_GT(checked, a.localized / 2);
+  // The reason column is last; a row the localizer never saw (fate != 0) says invalid_scan;
+  // the final line counts the rows' reasons.
+  const std::string csv = Slurp(dir + "/poses.csv");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')),
+            "stamp,x,y,theta,status,rms,matched,host_stamp,partial,fate,detected,reason");
+  uint64_t counts[kNumFailReasons] = {};
+  for (const auto& r : *rows) {
+    ++counts[FailReasonCode(r.reason)];
+    if (r.extra[2].second != 0.0) {
+      EXPECT_EQ(r.reason, FailReason::kInvalidScan) << r.stamp;
+    }
+  }
+  std::string expected = "reasons:";
+  for (FailReason reason : kAllFailReasons) {
+    if (reason == FailReason::kNone || counts[FailReasonCode(reason)] == 0) continue;
+    expected += std::string(" ") + ToString(reason) + "=" + std::to_string(counts[FailReasonCode(reason)]);
+  }
+  if (expected == "reasons:") expected += " none";
+  const std::string final_line = p.err.substr(p.err.rfind("reflo run: "));
+  EXPECT_NE(final_line.find(expected + ";"), std::string::npos) << expected << "\n" << final_line;
   // The record is a native scan log `reflo refine` can read.
   auto rec = ScanReader::Open(dir + "/record.log");
   ASSERT_TRUE(rec.ok()) << rec.status().message();

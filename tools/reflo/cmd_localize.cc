@@ -7,6 +7,8 @@
 //   omega     rad/s, yaw rate of the motion model
 //   cov_xx, cov_yy, cov_tt  variances of x (m^2), y (m^2), theta (rad^2) of
 //             T_map_vehicle from the Gauss-Newton step (0 when there is none)
+// and last `reason` (section 9: why a status 0/4/5 scan is not localized).
+// The summary line ends with the count of each reason (reason_counts.h).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -20,6 +22,7 @@
 #include "command.h"
 #include "common_flags.h"
 #include "localization_inputs.h"
+#include "reason_counts.h"
 #include "reflo/can/can_output.h"
 #include "reflo/core/localizer.h"
 #include "reflo/io/map_io.h"
@@ -119,6 +122,7 @@ int RunLocalize() {
   for (size_t i = 0; i < extra.size(); ++i) record.extra[i].first = extra[i];
   size_t next_odom = 0;
   long scans = 0, localized = 0;
+  ReasonCounts reasons{};
   bool first = true;
   while (true) {
     Status s = (*reader)->Next(&scan);
@@ -138,6 +142,7 @@ int RunLocalize() {
     record.status = r.status;
     record.rms = r.rms;
     record.matched = r.matched;
+    record.reason = r.reason;
     record.extra[0].second = r.detected;
     record.extra[1].second = r.velocity.x();
     record.extra[2].second = r.velocity.y();
@@ -149,6 +154,7 @@ int RunLocalize() {
     if (!s.ok()) return Fail(kName, s);
     ++scans;
     if (IsLocalized(r.status)) ++localized;
+    ++reasons[FailReasonCode(r.reason)];  // in range: the writer refused any other
   }
   if (can_output) {
     // Before the pose CSV: a failed CAN log then leaves no output at all.
@@ -159,8 +165,9 @@ int RunLocalize() {
   Status s = (*writer)->Close();
   if (!s.ok()) return Fail(kName, s);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::fprintf(stderr, "reflo localize: %ld scans, %.1f %% localized (status 1-3), %.0f scans/s replay\n", scans,
-               scans > 0 ? 100.0 * localized / scans : 0.0, seconds > 0 ? scans / seconds : 0.0);
+  std::fprintf(stderr, "reflo localize: %ld scans, %.1f %% localized (status 1-3), %.0f scans/s replay; %s\n",
+               scans, scans > 0 ? 100.0 * localized / scans : 0.0, seconds > 0 ? scans / seconds : 0.0,
+               ReasonCountsText(reasons).c_str());
   return 0;
 }
 

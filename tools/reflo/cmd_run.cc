@@ -4,7 +4,8 @@
 // Threads: receive (this thread: the driver's Poll loop, watchdog fed by the
 // driver's own timer thread), localize and send (LivePipeline). Every
 // --stats_period_s a line reports the latency median (last packet -> CAN
-// frames handed to the sinks) and the drop counters.
+// frames handed to the sinks), the drop counters and the count of each reason
+// (reason_counts.h) of the scans delivered so far.
 //
 // Pose CSV (--poses_out): stamp,x,y,theta,status,rms,matched (section 6) on
 // the scanner clock, then the extra columns
@@ -13,8 +14,9 @@
 //   fate        0 processed, 1 dropped (overload, newest scan won),
 //               2 dropped (status flags), 3 device defect (status 5)
 //   detected    reflectors extracted from the scan
-// Rows of unprocessed scans carry the prediction with status 4 (or the
-// track's own status when it was not localized).
+// and last `reason` (section 9). Rows of unprocessed scans carry the
+// prediction with status 4 (or the track's own status when it was not
+// localized) and reason invalid_scan (live_pipeline.h).
 #include <csignal>
 #include <cmath>
 #include <cstdio>
@@ -29,6 +31,7 @@
 #include "command.h"
 #include "common_flags.h"
 #include "localization_inputs.h"
+#include "reason_counts.h"
 #include "reflo/can/can_output.h"
 #include "reflo/can/input_applier.h"
 #include "reflo/core/localizer.h"
@@ -135,6 +138,7 @@ class RunSinks : public live::PipelineSinks {
       row_.status = o.result.status;
       row_.rms = o.result.rms;
       row_.matched = o.result.matched;
+      row_.reason = o.result.reason;
       row_.extra = {{"host_stamp", o.host_stamp},
                     {"partial", o.partial ? 1.0 : 0.0},
                     {"fate", static_cast<double>(o.fate)},
@@ -197,13 +201,13 @@ std::string InputStatsText(const CanInputStats& st) {
 
 std::string StatsLine(const live::PipelineCounters& p, const live::LatencySummary& l,
                       const live::DriverCounters& d, live::LinkState link) {
-  char buf[768];
+  char buf[1536];  // room for every counter and every reason at 20 digits
   std::snprintf(buf, sizeof(buf),
                 "latency median %.3f ms p99 %.3f ms max %.3f ms (%zu scans); delivered %llu processed %llu "
                 "localized %llu partial %llu; dropped: overload %llu flags %llu defect %llu send-queue %llu "
                 "can-superseded %llu; stale publishes %llu; link %s, handshakes %llu, silences %llu, "
                 "disconnects %llu, malformed %llu, resyncs %llu, missing packets %llu, out-of-order %llu, "
-                "watchdog feeds %llu (failed %llu)",
+                "watchdog feeds %llu (failed %llu); %s",
                 l.median_s * 1e3, l.p99_s * 1e3, l.max_s * 1e3, l.count,
                 static_cast<unsigned long long>(p.delivered), static_cast<unsigned long long>(p.processed),
                 static_cast<unsigned long long>(p.localized), static_cast<unsigned long long>(p.partial),
@@ -217,7 +221,8 @@ std::string StatsLine(const live::PipelineCounters& p, const live::LatencySummar
                 static_cast<unsigned long long>(d.assembler.missing_packets),
                 static_cast<unsigned long long>(d.assembler.out_of_order),
                 static_cast<unsigned long long>(d.watchdog_feeds),
-                static_cast<unsigned long long>(d.watchdog_feed_failures));
+                static_cast<unsigned long long>(d.watchdog_feed_failures),
+                ReasonCountsText(p.reasons).c_str());
   return buf;
 }
 

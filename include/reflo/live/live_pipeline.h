@@ -7,6 +7,7 @@
 #ifndef REFLO_LIVE_LIVE_PIPELINE_H_
 #define REFLO_LIVE_LIVE_PIPELINE_H_
 
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <condition_variable>
@@ -19,6 +20,7 @@
 #include <thread>
 
 #include "reflo/common/status.h"
+#include "reflo/core/fail_reason.h"
 #include "reflo/core/localizer.h"
 #include "reflo/live/latency_stats.h"
 #include "reflo/live/scan_assembler.h"
@@ -32,6 +34,11 @@ enum class ScanFate : int {
   kDroppedFlags = 2,     // status flags: new settings / invalid data / unstable rotation
   kDeviceDefect = 3,     // status flag 30: the sensor is not used, status 5
 };
+
+// A scan that never reached the localizer (any fate but kProcessed), and the
+// prediction published during a silence, carries FailReason::kInvalidScan:
+// the scanner gave no scan the localizer could use. The `fate` column of the
+// pose CSV tells the cases apart.
 
 // One delivered scan after the localize stage.
 struct ScanOutcome {
@@ -91,6 +98,10 @@ struct PipelineCounters {
   uint64_t can_skipped = 0;        // older results superseded before publishing
   uint64_t stale_publishes = 0;    // predictions published during silence
   uint64_t localized = 0;          // processed with status 1..3
+  // Scans queued for the logs (the pose CSV's rows, unless send_queue_dropped) by
+  // LocalizationResult::reason, indexed by FailReasonCode; [0] counts kNone. Silence
+  // predictions are not counted. A fixed array: counting allocates nothing.
+  std::array<uint64_t, kNumFailReasons> reasons{};
 };
 
 class LivePipeline {
@@ -122,7 +133,10 @@ class LivePipeline {
   void LocalizeLoop();
   void SendLoop();
   void PushOutcome(ScanOutcome&& outcome, bool can);
+  // The prediction for a scan the localizer did not see (or a silence), with status <= `status`.
   LocalizationResult Stale(NavStatus status, double stamp) const;
+  // Counts a delivered scan's reason; stats_mu_ held.
+  void CountReason(FailReason reason);
   // The stamp for ApplyInput (see there); scan_end NaN at idle wake-ups.
   double InputStamp(double scan_end);
 
