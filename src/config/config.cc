@@ -283,6 +283,7 @@ void LocalizerFields(LocalizerOptions* o, std::vector<Field>* fields) {
       I("tracking", "fuse_min_matched", &tr.fuse_min_matched),
       D("tracking", "fuse_max_prior_sigma", &tr.fuse_max_prior_sigma),
       D("tracking", "fuse_max_position_sigma", &tr.fuse_max_position_sigma),
+      D("tracking", "fuse_max_heading_sigma", &tr.fuse_max_heading_sigma),
       D("tracking", "fuse_max_innovation", &tr.fuse_max_innovation),
       D("tracking", "fuse_max_residual", &tr.fuse_max_residual),
   };

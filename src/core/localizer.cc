@@ -151,6 +151,12 @@ class LocalizerImpl final : public Localizer {
   // A set pose (operator, CAN) is trusted to about this, m / rad.
   static constexpr double kSetPoseSigmaXy = 0.05;
   static constexpr double kSetPoseSigmaTheta = 0.02;
+  // Re-de-skew when the fix's own twist differs from the one used by more than
+  // these (about 6 and 4 sigma of a one-interval twist at 20 Hz), rad/s / m/s,
+  // over intervals up to kMaxRedeskewInterval (a dropped scan or two), s.
+  static constexpr double kRedeskewYawRate = 0.05;
+  static constexpr double kRedeskewSpeed = 0.15;
+  static constexpr double kMaxRedeskewInterval = 0.16;
 
   void ClearFix() {
     result_.matched = 0;
@@ -213,6 +219,7 @@ class LocalizerImpl final : public Localizer {
     FailReason reason = ReasonOf(attempt);
     if (attempt == Attempt::kOk) {
       if (!IsJump(T_map_vehicle, T_pred, dt)) {
+        RedeskewFromFix(stamp, dt, T_pred, &T_map_vehicle);
         Accept(stamp, T_map_vehicle, fix_cov_);
         return;
       }
@@ -246,6 +253,38 @@ class LocalizerImpl final : public Localizer {
       }
     }
     Miss(stamp, T_pred, P_pred, DetectionReason(reason));
+  }
+
+  // Without odometry the de-skew twist comes from fixes before this scan and
+  // lags a yaw-rate ramp by about 0.1 s: 0.5 rad/s at a corner entry, which
+  // turns the scan's first beams by 1 deg. The fix just made measures the mean
+  // twist over exactly this scan's interval; where it differs clearly from the
+  // one used, the scan is de-skewed with it and solved again.
+  void RedeskewFromFix(double stamp, double dt, const Pose2& T_pred, Pose2* T_map_vehicle) {
+    if (options_.motion.deskew != DeskewMode::kPerBeam || !(dt > 0.0) || dt > kMaxRedeskewInterval ||
+        motion_.OdometryCovers(stamp, stamp)) {
+      return;
+    }
+    const Eigen::Vector3d used = motion_.DeskewTwist(stamp);
+    const Eigen::Vector3d measured = LogSE2(motion_.last_pose().inverse() * *T_map_vehicle) / dt;
+    if (std::abs(measured.z() - used.z()) < kRedeskewYawRate && std::abs(measured.x() - used.x()) < kRedeskewSpeed) {
+      return;
+    }
+    points_.clear();
+    for (const Detection& d : detections_) {
+      points_.push_back(DeskewToEnd(d.p_lidar, d.time, stamp, measured, T_vehicle_lidar_));
+    }
+    Pose2 T_again;
+    if (Solve(*T_map_vehicle * T_vehicle_lidar_, options_.matching.prediction_sigma_xy,
+              options_.matching.prediction_sigma_theta, &T_again) == Attempt::kOk &&
+        !IsJump(T_again, T_pred, dt)) {
+      *T_map_vehicle = T_again;
+      return;
+    }
+    // The first solve stands (its result fields are restored by solving it again).
+    Deskew(stamp);
+    Solve(*T_map_vehicle * T_vehicle_lidar_, options_.matching.prediction_sigma_xy,
+          options_.matching.prediction_sigma_theta, T_map_vehicle);
   }
 
   void Miss(double stamp, const Pose2& T_pred, const Eigen::Matrix3d& P_pred, FailReason reason) {
@@ -305,7 +344,8 @@ class LocalizerImpl final : public Localizer {
     result_.has_covariance = true;
     result_.covariance = cov_vehicle;
     const double sigma = std::sqrt(std::max(0.0, f.covariance(0, 0) + f.covariance(1, 1)));
-    if (sigma <= options_.tracking.fuse_max_position_sigma) {
+    if (sigma <= options_.tracking.fuse_max_position_sigma &&
+        std::sqrt(std::max(0.0, f.covariance(2, 2))) <= options_.tracking.fuse_max_heading_sigma) {
       Accept(stamp, T_map_vehicle, cov_vehicle);  // kCollinear caps it at status 3
       return true;
     }

@@ -104,6 +104,8 @@ Status TrackingOptions::Validate() const {
   REFLO_REQUIRE(Positive(fuse_max_prior_sigma), "tracking.fuse_max_prior_sigma", "> 0 m", fuse_max_prior_sigma);
   REFLO_REQUIRE(Positive(fuse_max_position_sigma), "tracking.fuse_max_position_sigma", "> 0 m",
                 fuse_max_position_sigma);
+  REFLO_REQUIRE(Positive(fuse_max_heading_sigma), "tracking.fuse_max_heading_sigma", "> 0 rad",
+                fuse_max_heading_sigma);
   REFLO_REQUIRE(Positive(fuse_max_innovation), "tracking.fuse_max_innovation", "> 0", fuse_max_innovation);
   REFLO_REQUIRE(Positive(fuse_max_residual), "tracking.fuse_max_residual", "> 0 sigma", fuse_max_residual);
   return Status::Ok();

@@ -123,7 +123,9 @@ struct MotionOptions {
   double min_yaw_accel = 0.5;         // rad/s^2: smaller fitted values are taken as 0
   double min_accel = 0.3;             // m/s^2: likewise for the forward acceleration
   double accel_significance = 3.0;    // a fitted acceleration is used when |value| > this * its standard error
-  double accel_horizon = 0.3;         // s after the last fix: the accelerations are extrapolated no further
+  // s after the last fix: the accelerations are extrapolated no further (a ramp
+  // ends without warning; 0.3 s of a stale 4.7 rad/s^2 is 12 deg after misses: turn_ramps)
+  double accel_horizon = 0.1;
   // After the last fix the velocity is held for coast_delay, then decays with
   // coast_time_constant: a vehicle that drives on through a blind stretch is
   // not stopped in the model, one that stopped is not predicted to run away.
@@ -166,6 +168,10 @@ struct TrackingOptions {
   // them (recovery scenario: 2-reflector fusions at 17 m were up to 92 mm off
   // under the 50 mm gate), m.
   double fuse_max_position_sigma = 0.025;
+  // ... and its heading 1-sigma at most this: two reflectors fix the position
+  // but leave the heading to the prior, which after misses in a corner can be
+  // degrees off (turn_ramps without odometry: 3.5 deg under the position gate), rad.
+  double fuse_max_heading_sigma = 0.0035;
   // The fused pose must agree with the prediction (Mahalanobis^2, 3 dof; 16.3 is 99.9 %)
   // and every observation with the fused pose (whitened residual norm, sigma).
   double fuse_max_innovation = 16.3;
