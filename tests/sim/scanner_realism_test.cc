@@ -57,7 +57,8 @@ TEST(ScannerRealismTest, DropsMatchTheProbabilityAndLeaveGapsOfWholePeriods) {
   int dropped = 0;
   const std::vector<double> stamps = Stamps(s, 7, &dropped);
   EXPECT_EQ(static_cast<int>(stamps.size()) + dropped, revolutions);
-  // Binomial(10000, 0.01): mean 100, sd 9.95; bounds at 4.5 sd.
+  RecordProperty("dropped", dropped);
+  // Binomial(10000, 0.01): mean 100, sd 9.95; bounds at 4.5 sd. Measured (seed 7): 93.
   EXPECT_GT(dropped, 55);
   EXPECT_LT(dropped, 145);
   // A dropped revolution leaves a gap of one more period; nothing else moves.
@@ -93,6 +94,12 @@ TEST(ScannerRealismTest, BurstsDropTwoToMaxRevolutions) {
   // of them bursts (sd ~5 given the events), bursts of 2 and 3 alike. Bounds
   // at about 4.5 sd. A drop may start right after another ends (1 % of
   // events), which merges two events into one longer gap: hence <= 6.
+  // Measured (seed 11): 94 events, 36 bursts, 148 revolutions dropped (over
+  // 5 x 100,000 revolutions the burst share is 0.48-0.52, the mean length
+  // 1.75-1.78).
+  RecordProperty("events", events);
+  RecordProperty("bursts", bursts);
+  RecordProperty("dropped", dropped);
   EXPECT_GT(events, 53);
   EXPECT_LT(events, 143);
   EXPECT_NEAR(static_cast<double>(bursts) / events, 0.5, 0.25);
