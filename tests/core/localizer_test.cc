@@ -207,6 +207,16 @@ TEST(LocalizerTest, CollinearOnlyMapIsReportedNotGarbage) {
   }
 }
 
+// Tracks `scans` still scans of the map at pose, from stamp 1.0 every 0.05 s;
+// false when one is not localized.
+bool TrackStill(Localizer* loc, const ReflectorMap& map, const Pose2& pose, int scans) {
+  bool all = true;
+  for (int i = 0; i < scans; ++i) {
+    all &= IsLocalized(loc->Process(MakeScan(SyntheticScanner(), map, pose, Eigen::Vector3d::Zero(), 1.0 + 0.05 * i)).status);
+  }
+  return all;
+}
+
 TEST(LocalizerTest, RelocalizesInTheSameScanWhenThePredictionIsOff) {
   // Tracked still, then the heading is suddenly 8 deg off the prediction: at
   // 10 m that is 1.4 m, beyond every gate, yet the detections plainly match the
@@ -216,14 +226,12 @@ TEST(LocalizerTest, RelocalizesInTheSameScanWhenThePredictionIsOff) {
   ASSERT_TRUE(loc);
   SyntheticScanner scanner;
   const Pose2 pose(7.0, 4.0, 0.6);
-  for (int i = 0; i < 3; ++i) {
-    ASSERT_TRUE(IsLocalized(loc->Process(MakeScan(scanner, map, pose, Eigen::Vector3d::Zero(), 1.0 + 0.05 * i)).status));
-  }
+  ASSERT_TRUE(TrackStill(loc.get(), map, pose, 3));
   const Pose2 turned(7.0, 4.0, 0.6 + DegToRad(8.0));
   LocalizerOptions no_reloc;
   no_reloc.tracking.relocalize = false;
   auto plain = MakeLocalizer(map, no_reloc);
-  for (int i = 0; i < 3; ++i) plain->Process(MakeScan(scanner, map, pose, Eigen::Vector3d::Zero(), 1.0 + 0.05 * i));
+  TrackStill(plain.get(), map, pose, 3);
   EXPECT_EQ(plain->Process(MakeScan(scanner, map, turned, Eigen::Vector3d::Zero(), 1.15)).status, NavStatus::kMismatch);
   const LocalizationResult& r = loc->Process(MakeScan(scanner, map, turned, Eigen::Vector3d::Zero(), 1.15));
   ASSERT_TRUE(IsLocalized(r.status)) << ToString(r.reason);
@@ -240,9 +248,7 @@ TEST(LocalizerTest, TwoReflectorsAreFusedWithAGoodPrediction) {
   ASSERT_TRUE(loc);
   SyntheticScanner scanner;
   const Pose2 pose(7.0, 4.0, 0.6);
-  for (int i = 0; i < 4; ++i) {
-    ASSERT_TRUE(IsLocalized(loc->Process(MakeScan(scanner, map, pose, Eigen::Vector3d::Zero(), 1.0 + 0.05 * i)).status));
-  }
+  ASSERT_TRUE(TrackStill(loc.get(), map, pose, 4));
   const ReflectorMap two = testing::MakeMap({{8.7, 0.6}, {9.8, 5.7}});
   for (int i = 0; i < 10; ++i) {
     const LocalizationResult& r = loc->Process(MakeScan(scanner, two, pose, Eigen::Vector3d::Zero(), 1.2 + 0.05 * i));
@@ -256,7 +262,7 @@ TEST(LocalizerTest, TwoReflectorsAreFusedWithAGoodPrediction) {
   LocalizerOptions no_fusion;
   no_fusion.tracking.fuse_weak = false;
   auto plain = MakeLocalizer(map, no_fusion);
-  for (int i = 0; i < 4; ++i) plain->Process(MakeScan(scanner, map, pose, Eigen::Vector3d::Zero(), 1.0 + 0.05 * i));
+  TrackStill(plain.get(), map, pose, 4);
   EXPECT_EQ(plain->Process(MakeScan(scanner, two, pose, Eigen::Vector3d::Zero(), 1.2)).status, NavStatus::kMismatch);
 }
 
