@@ -18,6 +18,7 @@
 #include "reflo/core/motion_model.h"
 #include "reflo/core/pose_solver.h"
 #include "reflo/core/prior_fusion.h"
+#include "reflo/core/scan_twist.h"
 #include "reflo/core/reflector_extractor.h"
 
 namespace reflo {
@@ -91,6 +92,7 @@ class LocalizerImpl final : public Localizer {
     obs_sigma_range_.reserve(n);
     obs_sigma_bearing_.reserve(n);
     matched_points_.reserve(n);
+    timed_.reserve(n);
     result_.detections = &detections_;
     result_.associations = &associations_;
   }
@@ -151,12 +153,27 @@ class LocalizerImpl final : public Localizer {
   // A set pose (operator, CAN) is trusted to about this, m / rad.
   static constexpr double kSetPoseSigmaXy = 0.05;
   static constexpr double kSetPoseSigmaTheta = 0.02;
-  // Re-de-skew when the fix's own twist differs from the one used by more than
-  // these (about 6 and 4 sigma of a one-interval twist at 20 Hz), rad/s / m/s,
-  // over intervals up to kMaxRedeskewInterval (a dropped scan or two), s.
-  static constexpr double kRedeskewYawRate = 0.05;
-  static constexpr double kRedeskewSpeed = 0.15;
+  // Re-de-skew when the fix's yaw rate differs from the one used by more than
+  // this (about 6 sigma of a one-interval yaw rate at 20 Hz), rad/s, over
+  // intervals up to kMaxRedeskewInterval (a dropped scan or two), s.
+  static constexpr double kRedeskewYawRate = 0.02;
   static constexpr double kMaxRedeskewInterval = 0.16;
+  // ... or when the yaw acceleration since the history's twist exceeds this, rad/s^2.
+  static constexpr double kRedeskewYawAccel = 1.0;
+  // The predicted yaw rate's error without acceleration (rad/s), and its lag
+  // behind a changing one (s); the floor of the scan's own yaw-rate sigma (rad/s).
+  static constexpr double kUsedYawRateSigma = 0.02;
+  static constexpr double kYawRateLag = 0.1;
+  static constexpr double kScanYawRateSigmaFloor = 0.04;
+  // A scan's own yaw rate is used when it is known to this, rad/s.
+  static constexpr double kMaxScanYawRateSigma = 0.1;
+  // The nominal scan period, for the middle of a scan whose interval spans dropped ones, s.
+  static constexpr double kScanPeriod = 0.05;
+  // Yaw-rate offsets tried when a scan matches nothing at the predicted one, rad/s.
+  static constexpr int kNumYawRateSteps = 8;
+  static constexpr double kYawRateStepSpacing = 0.35;
+  static constexpr double kMinYawRateTimeSpread = 0.02;  // s, of a 0.05 s scan
+  static constexpr double kYawRateSteps[kNumYawRateSteps] = {-0.35, 0.35, -0.7, 0.7, -1.05, 1.05, -1.4, 1.4};
 
   void ClearFix() {
     result_.matched = 0;
@@ -177,8 +194,17 @@ class LocalizerImpl final : public Localizer {
   }
 
   // Detections moved to the scan end by their own beam times.
-  void Deskew(double stamp) {
-    const Eigen::Vector3d twist = motion_.DeskewTwist(stamp);
+  void Deskew(double stamp) { DeskewWith(stamp, motion_.DeskewTwist(stamp)); }
+  // De-skew with a twist that changes linearly in time: twist at t_ref, accel per second. Each
+  // detection uses the twist at the middle of its own interval to the scan end.
+  void DeskewVarying(double stamp, const Eigen::Vector3d& twist, double t_ref, const Eigen::Vector3d& accel) {
+    points_.clear();
+    for (const Detection& d : detections_) {
+      const Eigen::Vector3d tw = twist + accel * (0.5 * (d.time + stamp) - t_ref);
+      points_.push_back(DeskewToEnd(d.p_lidar, d.time, stamp, tw, T_vehicle_lidar_));
+    }
+  }
+  void DeskewWith(double stamp, const Eigen::Vector3d& twist) {
     points_.clear();
     for (const Detection& d : detections_) {
       points_.push_back(options_.motion.deskew == DeskewMode::kPerBeam
@@ -219,11 +245,15 @@ class LocalizerImpl final : public Localizer {
     FailReason reason = ReasonOf(attempt);
     if (attempt == Attempt::kOk) {
       if (!IsJump(T_map_vehicle, T_pred, dt)) {
-        RedeskewFromFix(stamp, dt, T_pred, &T_map_vehicle);
+        RedeskewFromFix(stamp, dt, T_pred, motion_.DeskewTwist(stamp), &T_map_vehicle);
         Accept(stamp, T_map_vehicle, fix_cov_);
         return;
       }
       reason = FailReason::kJump;
+    }
+    if (SearchYawRate(stamp, dt, T_pred, sxy, sth, &T_map_vehicle)) {
+      Accept(stamp, T_map_vehicle, fix_cov_);
+      return;
     }
     // A weak scan whose matches agree with a good prediction updates it.
     const bool weak = attempt == Attempt::kWeakGeometry ||
@@ -257,23 +287,52 @@ class LocalizerImpl final : public Localizer {
 
   // Without odometry the de-skew twist comes from fixes before this scan and
   // lags a yaw-rate ramp by about 0.1 s: 0.5 rad/s at a corner entry, which
-  // turns the scan's first beams by 1 deg. The fix just made measures the mean
-  // twist over exactly this scan's interval; where it differs clearly from the
-  // one used, the scan is de-skewed with it and solved again.
-  void RedeskewFromFix(double stamp, double dt, const Pose2& T_pred, Pose2* T_map_vehicle) {
+  // turns the scan's first beams by 1 deg. Where the fix just made says the yaw
+  // rate changed (its heading against the last fix, or the change since the
+  // history's twist), the yaw rate is estimated from this scan's own matches
+  // (EstimateScanYawRate) and the scan de-skewed with it and solved again.
+  void RedeskewFromFix(double stamp, double dt, const Pose2& T_pred, const Eigen::Vector3d& used,
+                       Pose2* T_map_vehicle) {
     if (options_.motion.deskew != DeskewMode::kPerBeam || !(dt > 0.0) || dt > kMaxRedeskewInterval ||
         motion_.OdometryCovers(stamp, stamp)) {
       return;
     }
-    const Eigen::Vector3d used = motion_.DeskewTwist(stamp);
-    const Eigen::Vector3d measured = LogSE2(motion_.last_pose().inverse() * *T_map_vehicle) / dt;
-    if (std::abs(measured.z() - used.z()) < kRedeskewYawRate && std::abs(measured.x() - used.x()) < kRedeskewSpeed) {
+    const double t_mid = stamp - 0.5 * dt;
+    Eigen::Vector3d previous;
+    double t_previous = 0.0;
+    const double between = NormalizeAngle(T_map_vehicle->theta - motion_.last_pose().theta) / dt;
+    const double yaw_accel = motion_.HistoryTwistAt(&previous, &t_previous) && t_mid - t_previous > 0.02
+                                 ? (between - previous.z()) / (t_mid - t_previous)
+                                 : 0.0;
+    // The yaw rate changing: the scan's own yaw rate is worth its cost (~20 us).
+    if (std::abs(between - used.z()) < kRedeskewYawRate && std::abs(yaw_accel) < kRedeskewYawAccel) return;
+    timed_.clear();
+    for (const Match& m : matches_) {
+      const Detection& d = detections_[m.detection];
+      timed_.push_back(TimedMatch{d.p_lidar, d.time, nav_index_.point(m.map_index)});
+    }
+    // The scan's own yaw rate and acceleration (the fitted one as its prior)...
+    const double t_ref = stamp - 0.5 * std::min(dt, kScanPeriod);
+    ScanTwistResult scan_twist;
+    if (!EstimateScanYawRate(timed_.data(), static_cast<int>(timed_.size()), stamp, t_ref, motion_.yaw_accel(), used,
+                             *T_map_vehicle * T_vehicle_lidar_, T_vehicle_lidar_, options_.refinement.sigma_range,
+                             &scan_twist) ||
+        !(scan_twist.sigma_yaw_rate <= kMaxScanYawRateSigma)) {
       return;
     }
-    points_.clear();
-    for (const Detection& d : detections_) {
-      points_.push_back(DeskewToEnd(d.p_lidar, d.time, stamp, measured, T_vehicle_lidar_));
-    }
+    // ... weighed against the one used, whose error grows with the yaw
+    // acceleration (it lags by about 0.1 s). The scan's is biased by a few
+    // 0.01 rad/s (centres of a turning scan), so its sigma has a floor: in a
+    // steady turn the one used wins (uturn_survey: -0.82..-0.94 rad/s from the
+    // scans where -0.80 was true and used).
+    const double accel_seen = std::max(std::abs(motion_.yaw_accel()), std::abs(yaw_accel));
+    const double var_used = kUsedYawRateSigma * kUsedYawRateSigma + std::pow(kYawRateLag * accel_seen, 2);
+    const double var_scan = std::pow(std::max(scan_twist.sigma_yaw_rate, kScanYawRateSigmaFloor), 2);
+    const double w_scan = var_used / (var_used + var_scan);
+    const double yaw_rate = used.z() + w_scan * (scan_twist.yaw_rate - used.z());
+    const double accel = w_scan * scan_twist.yaw_accel + (1.0 - w_scan) * motion_.yaw_accel();
+    if (std::abs(yaw_rate - used.z()) < kRedeskewYawRate) return;
+    DeskewVarying(stamp, Eigen::Vector3d(used.x(), used.y(), yaw_rate), t_ref, Eigen::Vector3d(0.0, 0.0, accel));
     Pose2 T_again;
     if (Solve(*T_map_vehicle * T_vehicle_lidar_, options_.matching.prediction_sigma_xy,
               options_.matching.prediction_sigma_theta, &T_again) == Attempt::kOk &&
@@ -282,9 +341,79 @@ class LocalizerImpl final : public Localizer {
       return;
     }
     // The first solve stands (its result fields are restored by solving it again).
-    Deskew(stamp);
+    DeskewWith(stamp, used);
     Solve(*T_map_vehicle * T_vehicle_lidar_, options_.matching.prediction_sigma_xy,
           options_.matching.prediction_sigma_theta, T_map_vehicle);
+  }
+
+  // s between the first and the last matched detection of the scan.
+  double MatchedTimeSpread() const {
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const Match& m : matches_) {
+      lo = std::min(lo, detections_[m.detection].time);
+      hi = std::max(hi, detections_[m.detection].time);
+    }
+    return hi > lo ? hi - lo : 0.0;
+  }
+
+  // The points and matches of the attempt at the prediction, for the fusion and relocalization after it.
+  void RestoreAttempt(double stamp, const Pose2& T_pred, double sxy, double sth) {
+    ClearFix();
+    Deskew(stamp);
+    Pose2 unused;
+    Solve(T_pred * T_vehicle_lidar_, sxy, sth, &unused);
+    ClearFix();
+  }
+
+  // Without odometry a yaw rate that reverses (an S-bend) or a dropped scan in
+  // a corner leaves the predicted yaw rate 1 rad/s off: the prediction is then
+  // degrees off and the scan itself bent by the wrong de-skew, so neither the
+  // gates nor a relocalization can match it. Trying a few yaw rates around the
+  // predicted one, each with its own prediction and de-skew, finds the one the
+  // scan agrees with. The best fix (most matches, then lowest rms) is kept.
+  bool SearchYawRate(double stamp, double dt, const Pose2& T_pred, double sxy, double sth, Pose2* T_map_vehicle) {
+    if (options_.motion.deskew != DeskewMode::kPerBeam || !(dt > 0.0) || dt > kMaxRedeskewInterval ||
+        motion_.OdometryCovers(motion_.last_stamp(), stamp) || static_cast<int>(detections_.size()) < options_.matching.min_matched) {
+      return false;
+    }
+    const Eigen::Vector3d base = motion_.DeskewTwist(stamp);
+    int best = -1;
+    double best_score = -1.0;
+    Pose2 T;
+    for (int k = 0; k < kNumYawRateSteps; ++k) {
+      const Eigen::Vector3d twist = base + Eigen::Vector3d(0.0, 0.0, kYawRateSteps[k]);
+      if (std::abs(twist.z()) > options_.motion.max_yaw_rate) continue;
+      const Pose2 T_try = motion_.last_pose() * ExpSE2(twist, dt);
+      DeskewWith(stamp, twist);
+      if (Solve(T_try * T_vehicle_lidar_, sxy, sth, &T) != Attempt::kOk || IsJump(T, T_pred, dt)) continue;
+      // Only a fix that pins the heading far better than the steps' spacing can
+      // tell yaw rates apart: with weak geometry any of them fits (recovery
+      // scenario: 5 false-confidence scans in the corridor without this).
+      if (!(std::sqrt(std::max(0.0, fix_cov_(2, 2))) <= kYawRateStepSpacing * dt / 3.0)) continue;
+      // And the matched reflectors must be seen over a good part of the scan: a
+      // yaw rate bends a scan only between reflectors seen at different times;
+      // seen at one moment it just turns them all, like a heading error.
+      if (MatchedTimeSpread() < kMinYawRateTimeSpread) continue;
+      const double score = result_.matched - std::min(1.0, result_.rms / options_.status.good_rms);
+      if (score > best_score) {
+        best_score = score;
+        best = k;
+      }
+    }
+    if (best < 0) {
+      RestoreAttempt(stamp, T_pred, sxy, sth);
+      return false;
+    }
+    const Eigen::Vector3d twist = base + Eigen::Vector3d(0.0, 0.0, kYawRateSteps[best]);
+    DeskewWith(stamp, twist);
+    ClearFix();
+    if (Solve((motion_.last_pose() * ExpSE2(twist, dt)) * T_vehicle_lidar_, sxy, sth, T_map_vehicle) !=
+        Attempt::kOk) {
+      RestoreAttempt(stamp, T_pred, sxy, sth);
+      return false;
+    }
+    RedeskewFromFix(stamp, dt, T_pred, twist, T_map_vehicle);
+    return true;
   }
 
   void Miss(double stamp, const Pose2& T_pred, const Eigen::Matrix3d& P_pred, FailReason reason) {
@@ -598,6 +727,7 @@ class LocalizerImpl final : public Localizer {
   std::vector<double> obs_sigma_range_;    // m, per observation
   std::vector<double> obs_sigma_bearing_;  // rad, per observation
   std::vector<Eigen::Vector2d> matched_points_;
+  std::vector<TimedMatch> timed_;  // matches_ as measured, for the scan's own yaw rate
 };
 
 }  // namespace

@@ -62,6 +62,14 @@ class MotionModel {
   // 2.65 -> 2.94 mm with it); for the gates that lag is harmless, for the
   // geometry it is not.
   Eigen::Vector3d DeskewTwist(double t) const;
+  // The pose history's mean twist (no accelerations, no decay) and the time it
+  // refers to (the middle of its span); false without two poses.
+  bool HistoryTwistAt(Eigen::Vector3d* twist, double* t_ref) const {
+    if (!kin_.valid) return false;
+    *twist = kin_.twist;
+    *t_ref = kin_.t_ref;
+    return true;
+  }
   // Predicted T_map_vehicle at t (>= last_stamp), from the last pose.
   Pose2 Predict(double t) const;
   // Uncertainty that Predict(t) adds to the last pose's.

@@ -1,0 +1,44 @@
+// The yaw rate a scan's own matched reflectors imply. A scan is taken over a
+// whole revolution, so reflectors seen early and late are de-skewed by
+// different rotations: a yaw-rate error of 0.1 rad/s moves a reflector at 10 m
+// seen 25 ms before the scan end by 25 mm against one seen at the end, far
+// above the centre noise. Solving for the pose and the yaw rate together needs
+// no earlier fix, so unlike a yaw rate measured between two fixes it does not
+// feed one fix's heading error into the next. No allocation.
+#ifndef REFLO_CORE_SCAN_TWIST_H_
+#define REFLO_CORE_SCAN_TWIST_H_
+
+#include <Eigen/Core>
+
+#include "reflo/core/pose2.h"
+
+namespace reflo {
+
+// A detection as measured (LiDAR frame at its own beam time) and the map reflector it matched.
+struct TimedMatch {
+  Eigen::Vector2d p_lidar = Eigen::Vector2d::Zero();  // m
+  double time = 0.0;                                  // s, beam time
+  Eigen::Vector2d p_map = Eigen::Vector2d::Zero();    // m
+};
+
+struct ScanTwistResult {
+  Pose2 T_map_lidar;         // at t_end
+  double yaw_rate = 0.0;     // rad/s, vehicle
+  double sigma_yaw_rate = 0.0;  // rad/s, 1-sigma for point noise sigma_point
+  double yaw_accel = 0.0;       // rad/s^2, within the scan
+};
+
+// Gauss-Newton over (x, y, theta of T_map_lidar at t_end, yaw rate at t_ref,
+// yaw acceleration) on the point residuals T_map_lidar * deskew(p_lidar) -
+// p_map, where each detection is de-skewed with the yaw rate at the middle of
+// its interval to t_end (yaw rate + yaw accel * (that time - t_ref)); the yaw
+// acceleration has a weak prior about yaw_accel; the forward and lateral speed
+// stay as in twist_guess. Needs 3 matches; false when the yaw rate is not
+// observable (detections at one instant) or a step fails.
+bool EstimateScanYawRate(const TimedMatch* matches, int count, double t_end, double t_ref, double yaw_accel,
+                         const Eigen::Vector3d& twist_guess, const Pose2& T_map_lidar_guess,
+                         const Pose2& T_vehicle_lidar, double sigma_point, ScanTwistResult* result);
+
+}  // namespace reflo
+
+#endif  // REFLO_CORE_SCAN_TWIST_H_
