@@ -173,6 +173,7 @@ class LocalizerImpl final : public Localizer {
   static constexpr int kNumYawRateSteps = 8;
   static constexpr double kYawRateStepSpacing = 0.35;
   static constexpr double kMinYawRateTimeSpread = 0.02;  // s, of a 0.05 s scan
+  static constexpr double kMaxYawRateSearchRms = 0.02;   // m
   static constexpr double kYawRateSteps[kNumYawRateSteps] = {-0.35, 0.35, -0.7, 0.7, -1.05, 1.05, -1.4, 1.4};
 
   void ClearFix() {
@@ -394,6 +395,10 @@ class LocalizerImpl final : public Localizer {
       // yaw rate bends a scan only between reflectors seen at different times;
       // seen at one moment it just turns them all, like a heading error.
       if (MatchedTimeSpread() < kMinYawRateTimeSpread) continue;
+      // A wrong rate leaves the de-skewed scan bent: only a tight fit counts (a
+      // heading jump, which the relocalization handles, otherwise passes as a
+      // rate with rms 30 mm and more: BM_WholeStepRelocalizing300).
+      if (!(result_.rms <= kMaxYawRateSearchRms)) continue;
       const double score = result_.matched - std::min(1.0, result_.rms / options_.status.good_rms);
       if (score > best_score) {
         best_score = score;
