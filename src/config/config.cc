@@ -213,6 +213,7 @@ void LocalizerFields(LocalizerOptions* o, std::vector<Field>* fields) {
       D("init", "distinct_rotation", &in.distinct_rotation),
       D("init", "max_pair_distance", &in.max_pair_distance),
       D("init", "max_tentative_rms", &in.max_tentative_rms),
+      D("init", "max_tentative_sigma", &in.max_tentative_sigma),
 
       EnumField<PredictionSource>(
           "motion", "prediction", &mo.prediction,

@@ -559,7 +559,13 @@ class LocalizerImpl final : public Localizer {
   }
 
   void Accept(double stamp, const Pose2& T_map_vehicle, const Eigen::Matrix3d& cov_vehicle) {
-    const bool tentative = !motion_.HasVelocity(stamp) && result_.rms > options_.init.max_tentative_rms;
+    // Before the velocity is known the scan cannot be de-skewed, and a weak
+    // geometry hides the resulting error from the rms (corridor_exit, seed 3:
+    // a first fix after 15 s blind 119 mm off at rms 7.6 mm).
+    const double sigma = std::sqrt(std::max(0.0, cov_vehicle(0, 0) + cov_vehicle(1, 1)));
+    const bool tentative = !motion_.HasVelocity(stamp) &&
+                           (result_.rms > options_.init.max_tentative_rms ||
+                            !(sigma <= options_.init.max_tentative_sigma));
     const NavStatus before = state_ == TrackState::kLost || lost_tentative_ ? NavStatus::kFailure
                                                                             : NavStatus::kNotLocalized;
     motion_.AddPose(stamp, T_map_vehicle);

@@ -28,6 +28,7 @@ Status InitOptions::Validate() const {
   REFLO_REQUIRE(max_base_detections >= 3 && max_base_detections <= 64, "init.max_base_detections", "in [3, 64]",
                 max_base_detections);
   REFLO_REQUIRE(Positive(verify_gate), "init.verify_gate", "> 0 m", verify_gate);
+  REFLO_REQUIRE(Positive(max_tentative_sigma), "init.max_tentative_sigma", "> 0 m", max_tentative_sigma);
   REFLO_REQUIRE(Positive(visible_range), "init.visible_range", "> 0 m", visible_range);
   REFLO_REQUIRE(NonNegative(missing_penalty), "init.missing_penalty", ">= 0", missing_penalty);
   REFLO_REQUIRE(NonNegative(ambiguity_margin), "init.ambiguity_margin", ">= 0", ambiguity_margin);

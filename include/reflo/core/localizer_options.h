@@ -47,6 +47,9 @@ struct InitOptions {
   // localized, since a moving vehicle's scan cannot be de-skewed yet (a first
   // fix at 1.5 m/s was 0.1 m off with rms 33 mm: recovery scenario), m.
   double max_tentative_rms = 0.02;
+  // ... and likewise one whose position 1-sigma exceeds this, m: far reflectors
+  // in a narrow cone hide the error of the missing de-skew from the rms.
+  double max_tentative_sigma = 0.025;
 
   Status Validate() const;
 };
