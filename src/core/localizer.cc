@@ -169,6 +169,9 @@ class LocalizerImpl final : public Localizer {
   static constexpr double kMaxScanYawRateSigma = 0.1;
   // The nominal scan period, for the middle of a scan whose interval spans dropped ones, s.
   static constexpr double kScanPeriod = 0.05;
+  // A fix whose scan shows a yaw rate this far from the one it was de-skewed with
+  // (and cannot be solved again with it) is refused, rad/s.
+  static constexpr double kRedeskewContradiction = 0.3;
   // Yaw-rate offsets tried when a scan matches nothing at the predicted one, rad/s.
   static constexpr int kNumYawRateSteps = 8;
   static constexpr double kYawRateStepSpacing = 0.35;
@@ -245,12 +248,15 @@ class LocalizerImpl final : public Localizer {
     Attempt attempt = Solve(T_pred_lidar, sxy, sth, &T_map_vehicle);
     FailReason reason = ReasonOf(attempt);
     if (attempt == Attempt::kOk) {
-      if (!IsJump(T_map_vehicle, T_pred, dt)) {
-        RedeskewFromFix(stamp, dt, T_pred, motion_.DeskewTwist(stamp), &T_map_vehicle);
+      if (IsJump(T_map_vehicle, T_pred, dt)) {
+        reason = FailReason::kJump;
+      } else if (RedeskewFromFix(stamp, dt, T_pred, motion_.DeskewTwist(stamp), &T_map_vehicle)) {
         Accept(stamp, T_map_vehicle, fix_cov_);
         return;
+      } else {
+        reason = FailReason::kRms;
+        RestoreAttempt(stamp, T_pred, sxy, sth);
       }
-      reason = FailReason::kJump;
     }
     if (SearchYawRate(stamp, dt, T_pred, sxy, sth, &T_map_vehicle)) {
       Accept(stamp, T_map_vehicle, fix_cov_);
@@ -292,11 +298,11 @@ class LocalizerImpl final : public Localizer {
   // rate changed (its heading against the last fix, or the change since the
   // history's twist), the yaw rate is estimated from this scan's own matches
   // (EstimateScanYawRate) and the scan de-skewed with it and solved again.
-  void RedeskewFromFix(double stamp, double dt, const Pose2& T_pred, const Eigen::Vector3d& used,
+  bool RedeskewFromFix(double stamp, double dt, const Pose2& T_pred, const Eigen::Vector3d& used,
                        Pose2* T_map_vehicle) {
     if (options_.motion.deskew != DeskewMode::kPerBeam || !(dt > 0.0) || dt > kMaxRedeskewInterval ||
         motion_.OdometryCovers(stamp, stamp)) {
-      return;
+      return true;
     }
     const double t_mid = stamp - 0.5 * dt;
     Eigen::Vector3d previous;
@@ -306,7 +312,7 @@ class LocalizerImpl final : public Localizer {
                                  ? (between - previous.z()) / (t_mid - t_previous)
                                  : 0.0;
     // The yaw rate changing: the scan's own yaw rate is worth its cost (~20 us).
-    if (std::abs(between - used.z()) < kRedeskewYawRate && std::abs(yaw_accel) < kRedeskewYawAccel) return;
+    if (std::abs(between - used.z()) < kRedeskewYawRate && std::abs(yaw_accel) < kRedeskewYawAccel) return true;
     timed_.clear();
     for (const Match& m : matches_) {
       const Detection& d = detections_[m.detection];
@@ -319,7 +325,7 @@ class LocalizerImpl final : public Localizer {
                              *T_map_vehicle * T_vehicle_lidar_, T_vehicle_lidar_, options_.refinement.sigma_range,
                              &scan_twist) ||
         !(scan_twist.sigma_yaw_rate <= kMaxScanYawRateSigma)) {
-      return;
+      return true;
     }
     // ... weighed against the one used, whose error grows with the yaw
     // acceleration (it lags by about 0.1 s). The scan's is biased by a few
@@ -332,19 +338,29 @@ class LocalizerImpl final : public Localizer {
     const double w_scan = var_used / (var_used + var_scan);
     const double yaw_rate = used.z() + w_scan * (scan_twist.yaw_rate - used.z());
     const double accel = w_scan * scan_twist.yaw_accel + (1.0 - w_scan) * motion_.yaw_accel();
-    if (std::abs(yaw_rate - used.z()) < kRedeskewYawRate) return;
+    if (std::abs(yaw_rate - used.z()) < kRedeskewYawRate) return true;
     DeskewVarying(stamp, Eigen::Vector3d(used.x(), used.y(), yaw_rate), t_ref, Eigen::Vector3d(0.0, 0.0, accel));
+    // Solved again from the scan-twist pose, which goes with this de-skew (the
+    // first fix of a badly bent scan can be degrees off, beyond the gates).
+    const Pose2 T_start = w_scan > 0.5 ? scan_twist.T_map_lidar : *T_map_vehicle * T_vehicle_lidar_;
     Pose2 T_again;
-    if (Solve(*T_map_vehicle * T_vehicle_lidar_, options_.matching.prediction_sigma_xy,
-              options_.matching.prediction_sigma_theta, &T_again) == Attempt::kOk &&
+    if (Solve(T_start, options_.matching.prediction_sigma_xy, options_.matching.prediction_sigma_theta, &T_again) ==
+            Attempt::kOk &&
         !IsJump(T_again, T_pred, dt)) {
       *T_map_vehicle = T_again;
-      return;
+      return true;
+    }
+    // The scan's own yaw rate contradicts the one the first fix was made with:
+    // that fix is bent, not a pose to report (a 1.2 rad/s step gave one 1.9 deg off).
+    if (std::abs(yaw_rate - used.z()) > kRedeskewContradiction) {
+      ClearFix();
+      return false;
     }
     // The first solve stands (its result fields are restored by solving it again).
     DeskewWith(stamp, used);
     Solve(*T_map_vehicle * T_vehicle_lidar_, options_.matching.prediction_sigma_xy,
           options_.matching.prediction_sigma_theta, T_map_vehicle);
+    return true;
   }
 
   // s between the first and the last matched detection of the scan.
@@ -417,7 +433,10 @@ class LocalizerImpl final : public Localizer {
       RestoreAttempt(stamp, T_pred, sxy, sth);
       return false;
     }
-    RedeskewFromFix(stamp, dt, T_pred, twist, T_map_vehicle);
+    if (!RedeskewFromFix(stamp, dt, T_pred, twist, T_map_vehicle)) {
+      RestoreAttempt(stamp, T_pred, sxy, sth);
+      return false;
+    }
     return true;
   }
 

@@ -1,5 +1,6 @@
 // The localizer end to end on exact synthetic scans (synthetic_scan.h).
 #include "reflo/core/localizer.h"
+#include "reflo/core/motion_model.h"
 
 #include <cmath>
 #include <cstdio>
@@ -264,6 +265,36 @@ TEST(LocalizerTest, TwoReflectorsAreFusedWithAGoodPrediction) {
   auto plain = MakeLocalizer(map, no_fusion);
   TrackStill(plain.get(), map, pose, 4);
   EXPECT_EQ(plain->Process(MakeScan(scanner, two, pose, Eigen::Vector3d::Zero(), 1.2)).status, NavStatus::kMismatch);
+}
+
+TEST(LocalizerTest, AYawRateTheTrackDidNotPredictIsFoundInTheScan) {
+  // Tracked driving straight at 2 m/s, the vehicle is suddenly turning at
+  // 1.2 rad/s for a whole scan: predicted with the old yaw rate, the scan is
+  // 3.4 deg off and bent by the wrong de-skew. Trying yaw rates (each with its
+  // own prediction and de-skew) and the scan's own yaw rate find the pose.
+  const ReflectorMap map = HallMap();
+  auto loc = MakeLocalizer(map);
+  ASSERT_TRUE(loc);
+  SyntheticScanner scanner;
+  Pose2 pose(5.0, 4.0, 0.2);
+  const Eigen::Vector3d straight(2.0, 0.0, 0.0), turning(2.0, 0.0, 1.2);
+  double t = 1.0;
+  for (int i = 0; i < 6; ++i, t += 0.05) {
+    // The first fixes of a moving vehicle are tentative until its velocity is measured.
+    const NavStatus status = loc->Process(MakeScan(scanner, map, pose, straight, t)).status;
+    if (i >= 3) ASSERT_TRUE(IsLocalized(status)) << i;
+    pose = pose * ExpSE2(straight, 0.05);
+  }
+  const Scan scan = MakeScan(scanner, map, pose, turning, t);
+  const Pose2 truth = pose * ExpSE2(turning, scan.EndTime() - scan.stamp);
+  const LocalizationResult& r = loc->Process(scan);
+  ASSERT_TRUE(IsLocalized(r.status)) << ToString(r.reason);
+  // Measured: 1.66 mm, 0.0019 rad (before the bent first fix was refused: 19 mm,
+  // 0.033 rad, at status 2); margin ~2x.
+  EXPECT_LT(PosError(r.T_map_vehicle, truth), 0.004);
+  EXPECT_LT(std::abs(NormalizeAngle(r.T_map_vehicle.theta - truth.theta)), 0.004);
+  std::printf("sudden yaw rate: %.2f mm, %.5f rad\n", 1e3 * PosError(r.T_map_vehicle, truth),
+              NormalizeAngle(r.T_map_vehicle.theta - truth.theta));
 }
 
 }  // namespace

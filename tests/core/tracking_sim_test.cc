@@ -1,0 +1,112 @@
+// Tracking through the simulator's hard drives (issue 10): corner yaw-rate
+// ramps, U-turns and a reverse leg, weak geometry and blind stretches, with and
+// without wheel odometry. Tolerances are the measured values (seed noted) with
+// a stated margin; the same figures are in the README's second accuracy table.
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "reflo/core/localizer.h"
+#include "reflo/sim/scan_simulator.h"
+#include "reflo/sim/scenario.h"
+
+namespace reflo {
+namespace {
+
+struct TrackStats {
+  int scans = 0;
+  int lost_after_lock = 0;    // status 4/5 after the first fix
+  int in_view = 0;            // scans with >= 3 mapped reflectors hit
+  int in_view_localized = 0;  // ... of them status 1-3
+  int localized = 0, false_confidence = 0, unexplained = 0;
+  double sum_pos = 0, max_pos = 0, max_head = 0;
+  double mean_pos() const { return localized ? sum_pos / localized : 0.0; }
+  double share() const { return in_view ? static_cast<double>(in_view_localized) / in_view : 0.0; }
+};
+
+TrackStats Drive(const std::string& name, uint64_t seed, bool odometry) {
+  TrackStats st;
+  sim::ScenarioParams params;
+  params.seed = seed;
+  auto s = sim::MakeScenario(name, params);
+  EXPECT_TRUE(s.ok()) << s.status().message();
+  if (!s.ok()) return st;
+  auto loc = Localizer::Create({}, s->map, s->init_map ? &*s->init_map : nullptr, s->nominal_mount.T_vehicle_lidar);
+  EXPECT_TRUE(loc.ok()) << loc.status().message();
+  if (!loc.ok()) return st;
+  const std::vector<OdomSample> odom = odometry ? sim::SimulateOdometry(*s, 0.0, seed) : std::vector<OdomSample>();
+  size_t next_odom = 0;
+  sim::ScanSimulator simulator(*s, seed);
+  Scan scan;
+  PoseRecord truth;
+  bool locked = false;
+  while (simulator.Next(&scan, &truth)) {
+    while (next_odom < odom.size() && odom[next_odom].stamp <= scan.EndTime()) (*loc)->AddOdometry(odom[next_odom++]);
+    const LocalizationResult& r = (*loc)->Process(scan);
+    ++st.scans;
+    const bool ok = IsLocalized(r.status);
+    if (!ok && r.reason == FailReason::kNone) ++st.unexplained;
+    if (truth.matched >= 3) {
+      ++st.in_view;
+      st.in_view_localized += ok;
+    }
+    locked = locked || ok;
+    if (locked && (r.status == NavStatus::kMismatch || r.status == NavStatus::kFailure)) ++st.lost_after_lock;
+    if (!ok) continue;
+    const double pos = (r.T_map_vehicle.translation() - truth.T_map_vehicle.translation()).norm();
+    const double head = std::abs(NormalizeAngle(r.T_map_vehicle.theta - truth.T_map_vehicle.theta));
+    ++st.localized;
+    st.sum_pos += pos;
+    st.max_pos = std::max(st.max_pos, pos);
+    st.max_head = std::max(st.max_head, head);
+    if (pos > 0.10 || head > DegToRad(1.0)) ++st.false_confidence;
+  }
+  std::printf("%s seed %d %s: status 4/5 %d, localized with >= 3 in view %.1f %%, mean %.2f mm, max %.1f mm, "
+              "heading max %.3f deg, false confidence %d\n",
+              name.c_str(), static_cast<int>(seed), odometry ? "odometry" : "LiDAR only", st.lost_after_lock,
+              100.0 * st.share(), 1e3 * st.mean_pos(), 1e3 * st.max_pos, RadToDeg(st.max_head),
+              st.false_confidence);
+  return st;
+}
+
+TEST(TrackingSimTest, TurnRampsWithoutOdometryNeverLosesLock) {
+  // Measured (seeds 1, 2): 0 status 4/5, mean 2.32 / 2.35 mm, max 12.2 / 12.4 mm,
+  // heading max 0.335 deg both. Margins: the issue's 4 mm and 15 mm; heading 1.5x.
+  for (uint64_t seed : {1, 2}) {
+    const TrackStats st = Drive("turn_ramps", seed, false);
+    EXPECT_EQ(st.lost_after_lock, 0) << seed;
+    EXPECT_EQ(st.false_confidence, 0) << seed;
+    EXPECT_EQ(st.unexplained, 0) << seed;
+    EXPECT_LT(st.mean_pos(), 0.004) << seed;
+    EXPECT_LT(st.max_pos, 0.015) << seed;
+    EXPECT_LT(st.max_head, DegToRad(0.5)) << seed;
+  }
+}
+
+TEST(TrackingSimTest, UTurnSurveyWithoutOdometry) {
+  // Measured (seed 1): 0 status 4/5, max 10.1 mm, heading max 0.336 deg. Margins: 15 mm (the issue's), 1.5x.
+  const TrackStats st = Drive("uturn_survey", 1, false);
+  EXPECT_EQ(st.lost_after_lock, 0);
+  EXPECT_EQ(st.false_confidence, 0);
+  EXPECT_LT(st.max_pos, 0.015);
+  EXPECT_LT(st.max_head, DegToRad(0.5));
+}
+
+TEST(TrackingSimTest, CorridorExitKeepsConfidenceHonest) {
+  // Measured (seed 1): 88.0 % LiDAR only, 97.1 % with odometry; false confidence 0 both
+  // (seeds 1-3; before init.max_tentative_sigma seed 3 had one fix 119 mm off). Margins: 3 points.
+  const TrackStats lidar = Drive("corridor_exit", 1, false);
+  EXPECT_EQ(lidar.false_confidence, 0);
+  EXPECT_EQ(lidar.unexplained, 0);
+  EXPECT_GT(lidar.share(), 0.85);
+  const TrackStats odom = Drive("corridor_exit", 1, true);
+  EXPECT_EQ(odom.false_confidence, 0);
+  EXPECT_GT(odom.share(), 0.94);
+  const TrackStats seed3 = Drive("corridor_exit", 3, false);
+  EXPECT_EQ(seed3.false_confidence, 0);
+}
+
+}  // namespace
+}  // namespace reflo
