@@ -1,0 +1,221 @@
+// The localizer's implementation, shared by its four files:
+//   localizer.cc          the per-scan state machine: initialization, acceptance, status and reason
+//   localizer_track.cc    a scan while tracking: gated association, weak-scan fusion, relocalization
+//   localizer_yaw_rate.cc de-skew, the scan's own yaw rate, the yaw-rate search
+//   localizer_solve.cc    association + SVD / Gauss-Newton solve, observation noise and covariance
+// Internal to reflo_core: the public seam is reflo/core/localizer.h.
+#ifndef REFLO_SRC_CORE_LOCALIZER_IMPL_H_
+#define REFLO_SRC_CORE_LOCALIZER_IMPL_H_
+
+#include <Eigen/Core>
+#include <memory>
+#include <vector>
+
+#include "reflo/core/initializer.h"
+#include "reflo/core/localizer.h"
+#include "reflo/core/map_index.h"
+#include "reflo/core/matcher.h"
+#include "reflo/core/motion_model.h"
+#include "reflo/core/pose_solver.h"
+#include "reflo/core/prior_fusion.h"
+#include "reflo/core/reflector_extractor.h"
+#include "reflo/core/scan_twist.h"
+
+namespace reflo::internal {
+
+// Matched reflectors closer together than this (RMS about their centroid / line) are degenerate, m.
+constexpr double kMinSpread = 0.05;
+
+enum class TrackState { kUninitialized, kTracking, kLost };
+
+// What one association + solve attempt ended in.
+enum class Attempt { kOk, kFewMatches, kWeakGeometry, kRms };
+
+FailReason ReasonOf(Attempt a);
+
+// Covariance of T_a_c = T_a_b * T_b_c (T_b_c fixed) from that of T_a_b.
+Eigen::Matrix3d TransformCovariance(const Eigen::Matrix3d& cov_ab, const Pose2& T_a_b, const Pose2& T_b_c);
+
+class LocalizerImpl final : public Localizer {
+ public:
+  LocalizerImpl(const LocalizerOptions& options, const ReflectorMap& nav_map, const ReflectorMap* init_map,
+                const Pose2& T_vehicle_lidar)
+      : options_(options),
+        nav_map_(nav_map),
+        T_vehicle_lidar_(T_vehicle_lidar),
+        T_lidar_vehicle_(T_vehicle_lidar.inverse()),
+        nav_index_(nav_map_, options.matching.grid_cell),
+        matcher_(options.matching, &nav_index_, options.extraction.max_detections),
+        initializer_(options.init, init_map ? *init_map : nav_map_, options.matching.grid_cell),
+        global_initializer_(
+            init_map ? std::make_unique<Initializer>(options.init, nav_map_, options.matching.grid_cell)
+                     : nullptr),
+        extractor_(options.extraction),
+        motion_(options.motion),
+        has_init_map_(init_map != nullptr) {
+    const int n = options.extraction.max_detections;
+    detections_.reserve(n);
+    associations_.reserve(n);
+    points_.reserve(n);
+    matches_.reserve(n);
+    pairs_.reserve(n);
+    observations_.reserve(n);
+    obs_sigma_range_.reserve(n);
+    obs_sigma_bearing_.reserve(n);
+    matched_points_.reserve(n);
+    timed_.reserve(n);
+    result_.detections = &detections_;
+    result_.associations = &associations_;
+  }
+
+  const LocalizationResult& Process(const Scan& scan) override;
+
+  void AddOdometry(const OdomSample& sample) override { motion_.AddOdometry(sample); }
+
+  void SetPose(const Pose2& T_map_vehicle, double stamp) override;
+
+  void RequestReinitialization() override;
+
+ private:
+  // A set pose (operator, CAN) is trusted to about this, m / rad.
+  static constexpr double kSetPoseSigmaXy = 0.05;
+  static constexpr double kSetPoseSigmaTheta = 0.02;
+  // Re-de-skew when the fix's yaw rate differs from the one used by more than
+  // this (about 6 sigma of a one-interval yaw rate at 20 Hz), rad/s, over
+  // intervals up to kMaxRedeskewInterval (a dropped scan or two), s.
+  static constexpr double kRedeskewYawRate = 0.02;
+  static constexpr double kMaxRedeskewInterval = 0.16;
+  // ... or when the yaw acceleration since the history's twist exceeds this, rad/s^2.
+  static constexpr double kRedeskewYawAccel = 1.0;
+  // The predicted yaw rate's error without acceleration (rad/s), and its lag
+  // behind a changing one (s); the floor of the scan's own yaw-rate sigma (rad/s).
+  static constexpr double kUsedYawRateSigma = 0.02;
+  static constexpr double kYawRateLag = 0.1;
+  static constexpr double kScanYawRateSigmaFloor = 0.04;
+  // A scan's own yaw rate is used when it is known to this, rad/s.
+  static constexpr double kMaxScanYawRateSigma = 0.1;
+  // The nominal scan period, for the middle of a scan whose interval spans dropped ones, s.
+  static constexpr double kScanPeriod = 0.05;
+  // A fix whose scan shows a yaw rate this far from the one it was de-skewed with
+  // (and cannot be solved again with it) is refused, rad/s.
+  static constexpr double kRedeskewContradiction = 0.3;
+  // Yaw-rate offsets tried when a scan matches nothing at the predicted one, rad/s.
+  static constexpr int kNumYawRateSteps = 8;
+  static constexpr double kYawRateStepSpacing = 0.35;
+  static constexpr double kMinYawRateTimeSpread = 0.02;  // s, of a 0.05 s scan
+  static constexpr double kMaxYawRateSearchRms = 0.02;   // m
+  static constexpr double kYawRateSteps[kNumYawRateSteps] = {-0.35, 0.35, -0.7, 0.7, -1.05, 1.05, -1.4, 1.4};
+
+  void ClearFix();
+
+  // The reason when too few detections explain a failure better than `otherwise`.
+  FailReason DetectionReason(FailReason otherwise) const;
+
+  // Detections moved to the scan end by their own beam times.
+  void Deskew(double stamp) { DeskewWith(stamp, motion_.DeskewTwist(stamp)); }
+  // De-skew with a twist that changes linearly in time: twist at t_ref, accel per second. Each
+  // detection uses the twist at the middle of its own interval to the scan end.
+  void DeskewVarying(double stamp, const Eigen::Vector3d& twist, double t_ref, const Eigen::Vector3d& accel);
+  void DeskewWith(double stamp, const Eigen::Vector3d& twist);
+
+  bool IsJump(const Pose2& T_map_vehicle, const Pose2& T_pred, double dt) const;
+
+  // One scan while tracking: gated association at the prediction; when that
+  // fails, a weak scan is fused with the prediction, or the scan relocalizes
+  // near it; only when all of that fails is the scan a miss (status 4).
+  void Track(double stamp);
+
+  // Without odometry the de-skew twist comes from fixes before this scan and
+  // lags a yaw-rate ramp by about 0.1 s: 0.5 rad/s at a corner entry, which
+  // turns the scan's first beams by 1 deg. Where the fix just made says the yaw
+  // rate changed (its heading against the last fix, or the change since the
+  // history's twist), the yaw rate is estimated from this scan's own matches
+  // (EstimateScanYawRate) and the scan de-skewed with it and solved again.
+  bool RedeskewFromFix(double stamp, double dt, const Pose2& T_pred, const Eigen::Vector3d& used,
+                       Pose2* T_map_vehicle);
+
+  // s between the first and the last matched detection of the scan.
+  double MatchedTimeSpread() const;
+
+  // The points and matches of the attempt at the prediction, for the fusion and relocalization after it.
+  void RestoreAttempt(double stamp, const Pose2& T_pred, double sxy, double sth);
+
+  // Without odometry a yaw rate that reverses (an S-bend) or a dropped scan in
+  // a corner leaves the predicted yaw rate 1 rad/s off: the prediction is then
+  // degrees off and the scan itself bent by the wrong de-skew, so neither the
+  // gates nor a relocalization can match it. Trying a few yaw rates around the
+  // predicted one, each with its own prediction and de-skew, finds the one the
+  // scan agrees with. The best fix (most matches, then lowest rms) is kept.
+  bool SearchYawRate(double stamp, double dt, const Pose2& T_pred, double sxy, double sth,
+                     Pose2* T_map_vehicle);
+
+  void Miss(double stamp, const Pose2& T_pred, const Eigen::Matrix3d& P_pred, FailReason reason);
+
+  bool PriorIsGood(double stamp, const Eigen::Matrix3d& P_lidar) const;
+
+  // Fuses matches_ with the prediction. True when the result is consistent
+  // with both (then the result is filled: status 3 within the sigma gate,
+  // else 4 with reason weak_geometry, and the track follows the fused pose).
+  bool Fuse(double stamp, const Pose2& T_pred_lidar, const Eigen::Matrix3d& P_pred_lidar);
+
+  Initializer& NavInitializer() { return global_initializer_ ? *global_initializer_ : initializer_; }
+
+  void Initialize(double stamp);
+
+  void Accept(double stamp, const Pose2& T_map_vehicle, const Eigen::Matrix3d& cov_vehicle);
+
+  // Associates points_ around the LiDAR pose guess (gates from sxy / sth on the
+  // first round, the per-scan sigmas after), solves, and fills the result's
+  // matched/rms/covariance/associations and fix_cov_ on kOk.
+  Attempt Solve(const Pose2& T_guess, double sxy, double sth, Pose2* T_map_vehicle);
+
+  // SVD pose of the current matches_ from *T; false when the solve fails.
+  bool SolvePairs(Pose2* T, double* rms);
+
+  void FillAssociations(const Pose2& T_map_lidar);
+
+  // observations_ (range/bearing of matches_) with each detection's own noise:
+  // a reflector only one or two beams wide has its bearing quantised to the
+  // beam (uniform over a step: step / sqrt(12)) and, as the hit point may lie
+  // anywhere on the cylinder's front, its range uncertain by ~R/2.
+  void BuildObservations();
+
+  // Covariance of T_map_lidar for the matched observations (BuildObservations'
+  // noise), scaled up when the residuals are larger than the range noise.
+  Eigen::Matrix3d HonestCovariance(const Pose2& T_map_lidar, double rms) const;
+
+  const LocalizerOptions options_;
+  const ReflectorMap nav_map_;
+  const Pose2 T_vehicle_lidar_;
+  const Pose2 T_lidar_vehicle_;
+  MapIndex nav_index_;
+  NavigationMatcher matcher_;
+  Initializer initializer_;                          // the initialization map (or the navigation map)
+  std::unique_ptr<Initializer> global_initializer_;  // the whole navigation map, when an init map is separate
+  ReflectorExtractor extractor_;
+  MotionModel motion_;
+  const bool has_init_map_;
+  TrackState state_ = TrackState::kUninitialized;
+  int failures_ = 0;
+  bool lost_tentative_ = false;  // tracking again after status 5, but not confirmed yet
+  double beam_step_ = 0.0;       // rad, |angle_increment| of the current scan
+  const double reflector_radius_ = options_.extraction.reflector_radius;  // m
+  // Covariance of the track's last pose (T_map_vehicle: x, y, theta), and of the last solved fix.
+  Eigen::Matrix3d P_ = Eigen::Matrix3d::Identity() * 1e-4;
+  Eigen::Matrix3d fix_cov_ = Eigen::Matrix3d::Identity() * 1e-4;
+  LocalizationResult result_;
+  std::vector<Detection> detections_;
+  std::vector<Association> associations_;
+  std::vector<Eigen::Vector2d> points_;  // detections in the LiDAR frame at the scan end
+  std::vector<Match> matches_;
+  std::vector<PointPair> pairs_;
+  std::vector<RangeBearing> observations_;
+  std::vector<double> obs_sigma_range_;    // m, per observation
+  std::vector<double> obs_sigma_bearing_;  // rad, per observation
+  std::vector<Eigen::Vector2d> matched_points_;
+  std::vector<TimedMatch> timed_;  // matches_ as measured, for the scan's own yaw rate
+};
+
+}  // namespace reflo::internal
+
+#endif  // REFLO_SRC_CORE_LOCALIZER_IMPL_H_

@@ -1,0 +1,160 @@
+// A scan while tracking: gated association at the prediction, then weak-scan
+// fusion, the yaw-rate search and relocalization before a scan is a miss.
+#include <algorithm>
+#include <cmath>
+
+#include "localizer_impl.h"
+
+namespace reflo::internal {
+
+bool LocalizerImpl::IsJump(const Pose2& T_map_vehicle, const Pose2& T_pred, double dt) const {
+  const double dtrans = (T_map_vehicle.translation() - T_pred.translation()).norm();
+  const double drot = std::abs(NormalizeAngle(T_map_vehicle.theta - T_pred.theta));
+  return dtrans > options_.motion.max_speed * dt + options_.motion.jump_slack_translation ||
+         drot > options_.motion.max_yaw_rate * dt + options_.motion.jump_slack_rotation;
+}
+
+// One scan while tracking: gated association at the prediction; when that
+// fails, a weak scan is fused with the prediction, or the scan relocalizes
+// near it; only when all of that fails is the scan a miss (status 4).
+void LocalizerImpl::Track(double stamp) {
+  const double dt = std::max(0.0, stamp - motion_.last_stamp());
+  const Pose2 T_pred = motion_.Predict(stamp);
+  const PredictionNoise q = motion_.Noise(stamp);
+  const Eigen::Matrix3d P_pred =
+      P_ + Eigen::Vector3d(q.sigma_xy * q.sigma_xy, q.sigma_xy * q.sigma_xy, q.sigma_theta * q.sigma_theta)
+               .asDiagonal()
+               .toDenseMatrix();
+  const Pose2 T_pred_lidar = T_pred * T_vehicle_lidar_;
+  const Eigen::Matrix3d P_pred_lidar = TransformCovariance(P_pred, T_pred, T_vehicle_lidar_);
+  Deskew(stamp);
+  // The gates: the model's uncertainty, and at least the per-scan sigmas
+  // inflated with every missed scan and long gap (as before the model knew it).
+  const double inflation = (1.0 + failures_) * std::max(1.0, dt / 0.1);
+  const double sxy = std::max(options_.matching.prediction_sigma_xy * inflation,
+                              std::sqrt(std::max(P_pred_lidar(0, 0), P_pred_lidar(1, 1))));
+  const double sth =
+      std::max(options_.matching.prediction_sigma_theta * inflation, std::sqrt(P_pred_lidar(2, 2)));
+  Pose2 T_map_vehicle;
+  Attempt attempt = Solve(T_pred_lidar, sxy, sth, &T_map_vehicle);
+  FailReason reason = ReasonOf(attempt);
+  if (attempt == Attempt::kOk) {
+    if (IsJump(T_map_vehicle, T_pred, dt)) {
+      reason = FailReason::kJump;
+    } else if (RedeskewFromFix(stamp, dt, T_pred, motion_.DeskewTwist(stamp), &T_map_vehicle)) {
+      Accept(stamp, T_map_vehicle, fix_cov_);
+      return;
+    } else {
+      reason = FailReason::kRms;
+      RestoreAttempt(stamp, T_pred, sxy, sth);
+    }
+  }
+  if (SearchYawRate(stamp, dt, T_pred, sxy, sth, &T_map_vehicle)) {
+    Accept(stamp, T_map_vehicle, fix_cov_);
+    return;
+  }
+  // A weak scan whose matches agree with a good prediction updates it.
+  const bool weak = attempt == Attempt::kWeakGeometry ||
+                    (attempt == Attempt::kFewMatches &&
+                     static_cast<int>(matches_.size()) >= options_.tracking.fuse_min_matched);
+  if (weak && options_.tracking.fuse_weak && PriorIsGood(stamp, P_pred_lidar) &&
+      Fuse(stamp, T_pred_lidar, P_pred_lidar)) {
+    return;
+  }
+  // Plenty of detections that do not match where the prediction says: look around it.
+  if (options_.tracking.relocalize && static_cast<int>(points_.size()) >= options_.init.min_reflectors) {
+    const double radius =
+        std::min(options_.tracking.reloc_max_radius,
+                 options_.tracking.reloc_radius + options_.tracking.reloc_radius_growth * dt);
+    const SearchRegion region{T_pred_lidar.translation(), radius};
+    const InitResult reloc = NavInitializer().Run(points_, &region);
+    if (reloc.outcome == InitOutcome::kLocked) {
+      ClearFix();
+      const Attempt again = Solve(reloc.T_map_lidar, options_.matching.prediction_sigma_xy,
+                                  options_.matching.prediction_sigma_theta, &T_map_vehicle);
+      if (again == Attempt::kOk && !IsJump(T_map_vehicle, T_pred, dt)) {
+        Accept(stamp, T_map_vehicle, fix_cov_);
+        return;
+      }
+      reason = again == Attempt::kOk ? FailReason::kJump : ReasonOf(again);
+    } else if (reloc.outcome == InitOutcome::kAmbiguous) {
+      reason = FailReason::kRelocAmbiguous;
+    }
+  }
+  Miss(stamp, T_pred, P_pred, DetectionReason(reason));
+}
+
+void LocalizerImpl::Miss(double stamp, const Pose2& T_pred, const Eigen::Matrix3d& P_pred,
+                         FailReason reason) {
+  ClearFix();
+  ++failures_;
+  result_.T_map_vehicle = T_pred;
+  result_.velocity = motion_.Twist(stamp);
+  result_.reason = reason;
+  if (failures_ >= options_.status.max_consecutive_failures) {
+    // Lost: re-initialize, but keep the motion (it decays) for the de-skew and the coasting pose.
+    state_ = TrackState::kLost;
+    P_ = P_pred;
+    result_.status = NavStatus::kFailure;
+  } else {
+    result_.status = NavStatus::kMismatch;
+  }
+}
+
+bool LocalizerImpl::PriorIsGood(double stamp, const Eigen::Matrix3d& P_lidar) const {
+  if (!motion_.HasVelocity(stamp)) return false;
+  const double sigma = std::sqrt(std::max(0.0, P_lidar(0, 0) + P_lidar(1, 1)));
+  return sigma <= options_.tracking.fuse_max_prior_sigma;
+}
+
+// Fuses matches_ with the prediction. True when the result is consistent
+// with both (then the result is filled: status 3 within the sigma gate,
+// else 4 with reason weak_geometry, and the track follows the fused pose).
+bool LocalizerImpl::Fuse(double stamp, const Pose2& T_pred_lidar, const Eigen::Matrix3d& P_pred_lidar) {
+  BuildObservations();
+  // A reflector hit by one or two beams may be partly hidden (a wall edge, a
+  // door frame): its centre can then be off by up to a radius across the beam,
+  // and that bias repeats scan after scan, so the fusion, which would average
+  // it as noise, gets it as bearing noise up front.
+  for (size_t k = 0; k < observations_.size(); ++k) {
+    if (detections_[matches_[k].detection].num_beams <= 2) {
+      obs_sigma_bearing_[k] =
+          std::hypot(obs_sigma_bearing_[k], 0.5 * reflector_radius_ / std::max(0.1, observations_[k].range));
+    }
+  }
+  FusionResult f;
+  if (FusePoseWithPrior(observations_.data(), obs_sigma_range_.data(), obs_sigma_bearing_.data(),
+                        static_cast<int>(observations_.size()), T_pred_lidar, P_pred_lidar,
+                        options_.refinement, &f) != SolveStatus::kOk) {
+    return false;
+  }
+  if (!(f.innovation <= options_.tracking.fuse_max_innovation) ||
+      !(f.max_residual <= options_.tracking.fuse_max_residual) || !(f.rms <= options_.status.normal_rms)) {
+    return false;
+  }
+  // Residuals larger than their noise model scale the covariance up (2 per observation).
+  f.covariance *= std::max(1.0, f.chi2 / (2.0 * static_cast<double>(observations_.size())));
+  const Pose2 T_map_vehicle = f.T_map_lidar * T_lidar_vehicle_;
+  const Eigen::Matrix3d cov_vehicle = TransformCovariance(f.covariance, f.T_map_lidar, T_lidar_vehicle_);
+  FillAssociations(f.T_map_lidar);
+  result_.matched = static_cast<int>(matches_.size());
+  result_.rms = f.rms;
+  result_.geometry = Geometry::kCollinear;
+  result_.has_covariance = true;
+  result_.covariance = cov_vehicle;
+  const double sigma = std::sqrt(std::max(0.0, f.covariance(0, 0) + f.covariance(1, 1)));
+  if (sigma <= options_.tracking.fuse_max_position_sigma &&
+      std::sqrt(std::max(0.0, f.covariance(2, 2))) <= options_.tracking.fuse_max_heading_sigma) {
+    Accept(stamp, T_map_vehicle, cov_vehicle);  // kCollinear caps it at status 3
+    return true;
+  }
+  // Consistent but not certain enough to report: the track follows it, the scan is status 4.
+  motion_.AddPose(stamp, T_map_vehicle);
+  P_ = cov_vehicle;
+  result_.T_map_vehicle = T_map_vehicle;
+  result_.velocity = motion_.Twist(stamp);
+  result_.status = NavStatus::kMismatch;
+  result_.reason = FailReason::kWeakGeometry;
+  return true;
+}
+}  // namespace reflo::internal

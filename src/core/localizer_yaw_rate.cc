@@ -1,0 +1,181 @@
+// De-skew, the scan's own yaw rate, and the yaw-rate search: what keeps a
+// LiDAR-only track through corner ramps and S-bends.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "localizer_impl.h"
+
+namespace reflo::internal {
+
+// De-skew with a twist that changes linearly in time: twist at t_ref, accel per second. Each
+// detection uses the twist at the middle of its own interval to the scan end.
+void LocalizerImpl::DeskewVarying(double stamp, const Eigen::Vector3d& twist, double t_ref,
+                                  const Eigen::Vector3d& accel) {
+  points_.clear();
+  for (const Detection& d : detections_) {
+    const Eigen::Vector3d tw = twist + accel * (0.5 * (d.time + stamp) - t_ref);
+    points_.push_back(DeskewToEnd(d.p_lidar, d.time, stamp, tw, T_vehicle_lidar_));
+  }
+}
+
+void LocalizerImpl::DeskewWith(double stamp, const Eigen::Vector3d& twist) {
+  points_.clear();
+  for (const Detection& d : detections_) {
+    points_.push_back(options_.motion.deskew == DeskewMode::kPerBeam
+                          ? DeskewToEnd(d.p_lidar, d.time, stamp, twist, T_vehicle_lidar_)
+                          : d.p_lidar);
+  }
+}
+
+// Without odometry the de-skew twist comes from fixes before this scan and
+// lags a yaw-rate ramp by about 0.1 s: 0.5 rad/s at a corner entry, which
+// turns the scan's first beams by 1 deg. Where the fix just made says the yaw
+// rate changed (its heading against the last fix, or the change since the
+// history's twist), the yaw rate is estimated from this scan's own matches
+// (EstimateScanYawRate) and the scan de-skewed with it and solved again.
+bool LocalizerImpl::RedeskewFromFix(double stamp, double dt, const Pose2& T_pred, const Eigen::Vector3d& used,
+                                    Pose2* T_map_vehicle) {
+  if (options_.motion.deskew != DeskewMode::kPerBeam || !(dt > 0.0) || dt > kMaxRedeskewInterval ||
+      motion_.OdometryCovers(stamp, stamp)) {
+    return true;
+  }
+  const double t_mid = stamp - 0.5 * dt;
+  Eigen::Vector3d previous;
+  double t_previous = 0.0;
+  const double between = NormalizeAngle(T_map_vehicle->theta - motion_.last_pose().theta) / dt;
+  const double yaw_accel = motion_.HistoryTwistAt(&previous, &t_previous) && t_mid - t_previous > 0.02
+                               ? (between - previous.z()) / (t_mid - t_previous)
+                               : 0.0;
+  // The yaw rate changing: the scan's own yaw rate is worth its cost (~20 us).
+  if (std::abs(between - used.z()) < kRedeskewYawRate && std::abs(yaw_accel) < kRedeskewYawAccel) return true;
+  timed_.clear();
+  for (const Match& m : matches_) {
+    const Detection& d = detections_[m.detection];
+    timed_.push_back(TimedMatch{d.p_lidar, d.time, nav_index_.point(m.map_index)});
+  }
+  // The scan's own yaw rate and acceleration (the fitted one as its prior)...
+  const double t_ref = stamp - 0.5 * std::min(dt, kScanPeriod);
+  ScanTwistResult scan_twist;
+  if (!EstimateScanYawRate(timed_.data(), static_cast<int>(timed_.size()), stamp, t_ref, motion_.yaw_accel(),
+                           used, *T_map_vehicle * T_vehicle_lidar_, T_vehicle_lidar_,
+                           options_.refinement.sigma_range, &scan_twist) ||
+      !(scan_twist.sigma_yaw_rate <= kMaxScanYawRateSigma)) {
+    return true;
+  }
+  // ... weighed against the one used, whose error grows with the yaw
+  // acceleration (it lags by about 0.1 s). The scan's is biased by a few
+  // 0.01 rad/s (centres of a turning scan), so its sigma has a floor: in a
+  // steady turn the one used wins (uturn_survey: -0.82..-0.94 rad/s from the
+  // scans where -0.80 was true and used).
+  const double accel_seen = std::max(std::abs(motion_.yaw_accel()), std::abs(yaw_accel));
+  const double var_used = kUsedYawRateSigma * kUsedYawRateSigma + std::pow(kYawRateLag * accel_seen, 2);
+  const double var_scan = std::pow(std::max(scan_twist.sigma_yaw_rate, kScanYawRateSigmaFloor), 2);
+  const double w_scan = var_used / (var_used + var_scan);
+  const double yaw_rate = used.z() + w_scan * (scan_twist.yaw_rate - used.z());
+  const double accel = w_scan * scan_twist.yaw_accel + (1.0 - w_scan) * motion_.yaw_accel();
+  if (std::abs(yaw_rate - used.z()) < kRedeskewYawRate) return true;
+  DeskewVarying(stamp, Eigen::Vector3d(used.x(), used.y(), yaw_rate), t_ref,
+                Eigen::Vector3d(0.0, 0.0, accel));
+  // Solved again from the scan-twist pose, which goes with this de-skew (the
+  // first fix of a badly bent scan can be degrees off, beyond the gates).
+  const Pose2 T_start = w_scan > 0.5 ? scan_twist.T_map_lidar : *T_map_vehicle * T_vehicle_lidar_;
+  Pose2 T_again;
+  if (Solve(T_start, options_.matching.prediction_sigma_xy, options_.matching.prediction_sigma_theta,
+            &T_again) == Attempt::kOk &&
+      !IsJump(T_again, T_pred, dt)) {
+    *T_map_vehicle = T_again;
+    return true;
+  }
+  // The scan's own yaw rate contradicts the one the first fix was made with:
+  // that fix is bent, not a pose to report (a 1.2 rad/s step gave one 1.9 deg off).
+  if (std::abs(yaw_rate - used.z()) > kRedeskewContradiction) {
+    ClearFix();
+    return false;
+  }
+  // The first solve stands (its result fields are restored by solving it again).
+  DeskewWith(stamp, used);
+  Solve(*T_map_vehicle * T_vehicle_lidar_, options_.matching.prediction_sigma_xy,
+        options_.matching.prediction_sigma_theta, T_map_vehicle);
+  return true;
+}
+
+// s between the first and the last matched detection of the scan.
+double LocalizerImpl::MatchedTimeSpread() const {
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const Match& m : matches_) {
+    lo = std::min(lo, detections_[m.detection].time);
+    hi = std::max(hi, detections_[m.detection].time);
+  }
+  return hi > lo ? hi - lo : 0.0;
+}
+
+// The points and matches of the attempt at the prediction, for the fusion and relocalization after it.
+void LocalizerImpl::RestoreAttempt(double stamp, const Pose2& T_pred, double sxy, double sth) {
+  ClearFix();
+  Deskew(stamp);
+  Pose2 unused;
+  Solve(T_pred * T_vehicle_lidar_, sxy, sth, &unused);
+  ClearFix();
+}
+
+// Without odometry a yaw rate that reverses (an S-bend) or a dropped scan in
+// a corner leaves the predicted yaw rate 1 rad/s off: the prediction is then
+// degrees off and the scan itself bent by the wrong de-skew, so neither the
+// gates nor a relocalization can match it. Trying a few yaw rates around the
+// predicted one, each with its own prediction and de-skew, finds the one the
+// scan agrees with. The best fix (most matches, then lowest rms) is kept.
+bool LocalizerImpl::SearchYawRate(double stamp, double dt, const Pose2& T_pred, double sxy, double sth,
+                                  Pose2* T_map_vehicle) {
+  if (options_.motion.deskew != DeskewMode::kPerBeam || !(dt > 0.0) || dt > kMaxRedeskewInterval ||
+      motion_.OdometryCovers(motion_.last_stamp(), stamp) ||
+      static_cast<int>(detections_.size()) < options_.matching.min_matched) {
+    return false;
+  }
+  const Eigen::Vector3d base = motion_.DeskewTwist(stamp);
+  int best = -1;
+  double best_score = -1.0;
+  Pose2 T;
+  for (int k = 0; k < kNumYawRateSteps; ++k) {
+    const Eigen::Vector3d twist = base + Eigen::Vector3d(0.0, 0.0, kYawRateSteps[k]);
+    if (std::abs(twist.z()) > options_.motion.max_yaw_rate) continue;
+    const Pose2 T_try = motion_.last_pose() * ExpSE2(twist, dt);
+    DeskewWith(stamp, twist);
+    if (Solve(T_try * T_vehicle_lidar_, sxy, sth, &T) != Attempt::kOk || IsJump(T, T_pred, dt)) continue;
+    // Only a fix that pins the heading far better than the steps' spacing can
+    // tell yaw rates apart: with weak geometry any of them fits (recovery
+    // scenario: 5 false-confidence scans in the corridor without this).
+    if (!(std::sqrt(std::max(0.0, fix_cov_(2, 2))) <= kYawRateStepSpacing * dt / 3.0)) continue;
+    // And the matched reflectors must be seen over a good part of the scan: a
+    // yaw rate bends a scan only between reflectors seen at different times;
+    // seen at one moment it just turns them all, like a heading error.
+    if (MatchedTimeSpread() < kMinYawRateTimeSpread) continue;
+    // A wrong rate leaves the de-skewed scan bent: only a tight fit counts (a
+    // heading jump, which the relocalization handles, otherwise passes as a
+    // rate with rms 30 mm and more: BM_WholeStepRelocalizing300).
+    if (!(result_.rms <= kMaxYawRateSearchRms)) continue;
+    const double score = result_.matched - std::min(1.0, result_.rms / options_.status.good_rms);
+    if (score > best_score) {
+      best_score = score;
+      best = k;
+    }
+  }
+  if (best < 0) {
+    RestoreAttempt(stamp, T_pred, sxy, sth);
+    return false;
+  }
+  const Eigen::Vector3d twist = base + Eigen::Vector3d(0.0, 0.0, kYawRateSteps[best]);
+  DeskewWith(stamp, twist);
+  ClearFix();
+  if (Solve((motion_.last_pose() * ExpSE2(twist, dt)) * T_vehicle_lidar_, sxy, sth, T_map_vehicle) !=
+      Attempt::kOk) {
+    RestoreAttempt(stamp, T_pred, sxy, sth);
+    return false;
+  }
+  if (!RedeskewFromFix(stamp, dt, T_pred, twist, T_map_vehicle)) {
+    RestoreAttempt(stamp, T_pred, sxy, sth);
+    return false;
+  }
+  return true;
+}
+}  // namespace reflo::internal
