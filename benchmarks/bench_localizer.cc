@@ -2,10 +2,10 @@
 // reflectors: extraction, matching, solve, the whole step (100- vs
 // 10,000-reflector maps: the extra reflectors are out of range, so only the
 // map index's cost can differ), and global initialization on a 300-reflector map.
+#include <benchmark/benchmark.h>
+
 #include <random>
 #include <vector>
-
-#include <benchmark/benchmark.h>
 
 #include "../tests/core/synthetic_scan.h"
 #include "reflo/core/initializer.h"
@@ -37,7 +37,8 @@ std::vector<Scan> MakeScans(const ReflectorMap& map, int n) {
   scanner.range_sigma = 0.003;
   std::mt19937 rng(3);
   std::vector<Scan> scans;
-  for (int i = 0; i < n; ++i) scans.push_back(testing::MakeScan(scanner, map, kTruth, Eigen::Vector3d::Zero(), 0.0, &rng));
+  for (int i = 0; i < n; ++i)
+    scans.push_back(testing::MakeScan(scanner, map, kTruth, Eigen::Vector3d::Zero(), 0.0, &rng));
   return scans;
 }
 

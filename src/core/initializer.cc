@@ -22,10 +22,14 @@ double AngleAt(const Eigen::Vector2d& apex, const Eigen::Vector2d& b, const Eige
 
 const char* ToString(InitOutcome o) {
   switch (o) {
-    case InitOutcome::kLocked: return "locked";
-    case InitOutcome::kTooFewDetections: return "too_few_detections";
-    case InitOutcome::kNoHypothesis: return "no_hypothesis";
-    case InitOutcome::kAmbiguous: return "ambiguous";
+    case InitOutcome::kLocked:
+      return "locked";
+    case InitOutcome::kTooFewDetections:
+      return "too_few_detections";
+    case InitOutcome::kNoHypothesis:
+      return "no_hypothesis";
+    case InitOutcome::kAmbiguous:
+      return "ambiguous";
   }
   return "?";
 }
@@ -38,10 +42,12 @@ Initializer::Initializer(const InitOptions& options, const ReflectorMap& map, do
   for (int a = 0; a < n; ++a) {
     for (int b = a + 1; b < n; ++b) {
       const double d = (map_points_[a] - map_points_[b]).norm();
-      if (d >= kMinBaseLength && d <= options_.max_pair_distance) pairs_.push_back({static_cast<float>(d), a, b});
+      if (d >= kMinBaseLength && d <= options_.max_pair_distance)
+        pairs_.push_back({static_cast<float>(d), a, b});
     }
   }
-  std::sort(pairs_.begin(), pairs_.end(), [](const MapPair& x, const MapPair& y) { return x.length < y.length; });
+  std::sort(pairs_.begin(), pairs_.end(),
+            [](const MapPair& x, const MapPair& y) { return x.length < y.length; });
   base_.reserve(64);
   det_.reserve(1024);
   inlier_map_.reserve(1024);
@@ -87,12 +93,13 @@ int Initializer::MissingVisible(const Pose2& T) {
 
 void Initializer::Keep(const Hypothesis& h) {
   for (auto& t : top_) {
-    const bool same = (t.T_map_lidar.translation() - h.T_map_lidar.translation()).norm() <
-                          options_.distinct_translation &&
-                      std::abs(NormalizeAngle(t.T_map_lidar.theta - h.T_map_lidar.theta)) < options_.distinct_rotation;
+    const bool same =
+        (t.T_map_lidar.translation() - h.T_map_lidar.translation()).norm() < options_.distinct_translation &&
+        std::abs(NormalizeAngle(t.T_map_lidar.theta - h.T_map_lidar.theta)) < options_.distinct_rotation;
     if (same) {
       if (h.score > t.score) t = h;
-      std::sort(top_.begin(), top_.end(), [](const Hypothesis& a, const Hypothesis& b) { return a.score > b.score; });
+      std::sort(top_.begin(), top_.end(),
+                [](const Hypothesis& a, const Hypothesis& b) { return a.score > b.score; });
       return;
     }
   }
@@ -103,7 +110,8 @@ void Initializer::Keep(const Hypothesis& h) {
   } else {
     return;
   }
-  std::sort(top_.begin(), top_.end(), [](const Hypothesis& a, const Hypothesis& b) { return a.score > b.score; });
+  std::sort(top_.begin(), top_.end(),
+            [](const Hypothesis& a, const Hypothesis& b) { return a.score > b.score; });
 }
 
 InitResult Initializer::Run(const std::vector<Eigen::Vector2d>& p_lidar, const SearchRegion* region) {
@@ -115,8 +123,9 @@ InitResult Initializer::Run(const std::vector<Eigen::Vector2d>& p_lidar, const S
       det_.push_back(p);
   }
   // Nearest first: verification then counts the most reliable detections first.
-  std::sort(det_.begin(), det_.end(),
-            [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.squaredNorm() < b.squaredNorm(); });
+  std::sort(det_.begin(), det_.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.squaredNorm() < b.squaredNorm();
+  });
   inlier_map_.resize(det_.size());
   const int n = static_cast<int>(det_.size());
   if (n < options_.min_reflectors || map_points_.size() < 3) {

@@ -81,7 +81,7 @@ class LocalizerImpl final : public Localizer {
   static constexpr double kSetPoseSigmaXy = 0.05;
   static constexpr double kSetPoseSigmaTheta = 0.02;
   // Re-de-skew when the fix's yaw rate differs from the one used by more than
-  // this (about 6 sigma of a one-interval yaw rate at 20 Hz), rad/s, over
+  // this (about 3 sigma of a one-interval yaw rate at 20 Hz, 0.006 rad/s), rad/s, over
   // intervals up to kMaxRedeskewInterval (a dropped scan or two), s.
   static constexpr double kRedeskewYawRate = 0.02;
   static constexpr double kMaxRedeskewInterval = 0.16;

@@ -35,8 +35,9 @@ void NavigationMatcher::Associate(const std::vector<Eigen::Vector2d>& p_lidar, c
   }
 }
 
-void NavigationMatcher::AssociateWithSigma(const std::vector<Eigen::Vector2d>& p_lidar, const Pose2& T_map_lidar,
-                                           double sigma_xy, double sigma_theta, std::vector<Match>* matches) {
+void NavigationMatcher::AssociateWithSigma(const std::vector<Eigen::Vector2d>& p_lidar,
+                                           const Pose2& T_map_lidar, double sigma_xy, double sigma_theta,
+                                           std::vector<Match>* matches) {
   matches->clear();
   if (!T_map_lidar.allFinite() || index_->size() == 0) return;
   const double sxy = std::isfinite(sigma_xy) ? std::max(options_.prediction_sigma_xy, sigma_xy)
@@ -58,7 +59,8 @@ void NavigationMatcher::AssociateGnn(const std::vector<Eigen::Vector2d>& p_lidar
   columns_.clear();
   sigma2_.clear();
   // Rows: detections inside (d_near, d_far); columns: the union of their gated reflectors.
-  for (int i = 0; i < static_cast<int>(p_lidar.size()) && static_cast<int>(rows_.size()) < max_detections_; ++i) {
+  for (int i = 0; i < static_cast<int>(p_lidar.size()) && static_cast<int>(rows_.size()) < max_detections_;
+       ++i) {
     const double r = p_lidar[i].norm();
     if (!(r > options_.d_near && r < options_.d_far)) continue;
     const double s2 = sxy * sxy + options_.range_sigma * options_.range_sigma + (r * sth) * (r * sth);
@@ -109,7 +111,8 @@ void NavigationMatcher::AssociatePaper(const std::vector<Eigen::Vector2d>& p_lid
                                        double inflation, std::vector<Match>* matches) {
   // Nearest detections first (the paper sorts D_n).
   order_.clear();
-  for (int i = 0; i < static_cast<int>(p_lidar.size()) && static_cast<int>(order_.size()) < max_detections_; ++i) {
+  for (int i = 0; i < static_cast<int>(p_lidar.size()) && static_cast<int>(order_.size()) < max_detections_;
+       ++i) {
     const double r = p_lidar[i].norm();
     if (r > options_.d_near && r < options_.d_far) order_.push_back(i);
   }

@@ -65,7 +65,8 @@ void MotionModel::AddPose(double stamp, const Pose2& T) {
     Fit();
     return;
   }
-  if (num_poses_ > 0 && stamp - pose_stamps_[pose_head_] > options_.max_history_gap) Reset(/*carry_velocity=*/true);
+  if (num_poses_ > 0 && stamp - pose_stamps_[pose_head_] > options_.max_history_gap)
+    Reset(/*carry_velocity=*/true);
   pose_head_ = (pose_head_ + 1) % kMaxPoses;
   poses_[pose_head_] = T;
   pose_stamps_[pose_head_] = stamp;
@@ -142,7 +143,8 @@ void MotionModel::Fit() {
   if (m < 3) return;
   double slope = 0.0, se = 0.0;
   FitLine(t.data(), w.data(), m, &slope, &se);
-  if (std::abs(slope) > std::max(options_.min_yaw_accel, options_.accel_significance * se)) kin_.yaw_accel = slope;
+  if (std::abs(slope) > std::max(options_.min_yaw_accel, options_.accel_significance * se))
+    kin_.yaw_accel = slope;
   FitLine(t.data(), v.data(), m, &slope, &se);
   if (std::abs(slope) > std::max(options_.min_accel, options_.accel_significance * se)) kin_.accel = slope;
 }
@@ -199,8 +201,7 @@ Pose2 MotionModel::Predict(double t) const {
     double tc = t0;
     for (int k = first; k >= 0 && tc < t; --k) {
       const OdomSample& s = odom_[(odom_head_ - k + kMaxOdom) % kMaxOdom];
-      const double t_next =
-          k > 0 ? std::min(t, odom_[(odom_head_ - k + 1 + kMaxOdom) % kMaxOdom].stamp) : t;
+      const double t_next = k > 0 ? std::min(t, odom_[(odom_head_ - k + 1 + kMaxOdom) % kMaxOdom].stamp) : t;
       if (t_next > tc) {
         T = T * ExpSE2({s.v, 0.0, s.omega}, t_next - tc);
         tc = t_next;
@@ -233,8 +234,9 @@ PredictionNoise MotionModel::Noise(double t) const {
   const double accel = options_.sigma_accel + options_.accel_uncertainty * std::abs(kin_.accel);
   // Without a measured velocity the vehicle may move at any speed it can reach.
   const double sigma_v = HasVelocity(t) ? options_.sigma_velocity
-                         : has_carried_ ? options_.sigma_velocity + std::abs(carried_twist_.x()) * (1.0 - Decay(t))
-                                        : options_.max_speed / 3.0;
+                         : has_carried_
+                             ? options_.sigma_velocity + std::abs(carried_twist_.x()) * (1.0 - Decay(t))
+                             : options_.max_speed / 3.0;
   n.sigma_theta = options_.sigma_yaw_rate * dt + 0.5 * yaw_accel * dt * dt;
   n.sigma_xy = sigma_v * dt + 0.5 * accel * dt * dt + speed * dt * n.sigma_theta;
   return n;

@@ -1,10 +1,9 @@
 #include "reflo/core/prior_fusion.h"
 
-#include <algorithm>
-#include <cmath>
-
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
 
 namespace reflo {
 namespace {
@@ -66,7 +65,8 @@ SolveStatus FusePoseWithPrior(const RangeBearing* obs, const double* sigma_range
       r.max_residual = std::max(r.max_residual, e.norm());
       r.chi2 += e.squaredNorm();
     }
-    const Eigen::Vector2d measured(obs[i].range * std::cos(obs[i].bearing), obs[i].range * std::sin(obs[i].bearing));
+    const Eigen::Vector2d measured(obs[i].range * std::cos(obs[i].bearing),
+                                   obs[i].range * std::sin(obs[i].bearing));
     sum += (measured - T_lidar_map * obs[i].p_map).squaredNorm();
   }
   r.rms = std::sqrt(sum / count);

@@ -1,9 +1,8 @@
 #include "reflo/core/scan_twist.h"
 
-#include <cmath>
-
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
+#include <cmath>
 
 #include "reflo/core/motion_model.h"
 
@@ -30,7 +29,8 @@ struct Model {
 Eigen::Vector2d Residual(const TimedMatch& m, const Params& q, const Model& model) {
   const double t_end = model.t_end;
   const Pose2& T_vehicle_lidar = model.T_vehicle_lidar;
-  const Eigen::Vector3d tw(model.twist.x(), model.twist.y(), q(3) + q(4) * (0.5 * (m.time + t_end) - model.t_ref));
+  const Eigen::Vector3d tw(model.twist.x(), model.twist.y(),
+                           q(3) + q(4) * (0.5 * (m.time + t_end) - model.t_ref));
   const Eigen::Vector2d p_end = DeskewToEnd(m.p_lidar, m.time, t_end, tw, T_vehicle_lidar);
   return Pose2(q(0), q(1), q(2)) * p_end - m.p_map;
 }

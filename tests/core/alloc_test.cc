@@ -1,11 +1,12 @@
 // Zero heap allocations per scan in steady state: a replaced global operator
 // new counts every allocation while Process() runs after a warm-up.
-#include <atomic>
-#include <functional>
-#include <cstdlib>
-#include <new>
-
 #include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdio>
+#include <cstdlib>
+#include <functional>
+#include <new>
 
 #include "reflo/core/localizer.h"
 #include "synthetic_scan.h"
@@ -39,7 +40,11 @@ long AllocationsDuring(const std::function<void()>& f) {
 
 TEST(AllocTest, CounterSeesAllocations) {
   // The counter must be able to fail the test below.
-  EXPECT_GT(AllocationsDuring([] { std::vector<int> v(100); (void)v; }), 0);
+  EXPECT_GT(AllocationsDuring([] {
+              std::vector<int> v(100);
+              (void)v;
+            }),
+            0);
 }
 
 TEST(AllocTest, ProcessIsAllocationFreeInSteadyState) {
@@ -66,6 +71,40 @@ TEST(AllocTest, ProcessIsAllocationFreeInSteadyState) {
   EXPECT_EQ(allocations, 0);
   // Odometry input too.
   EXPECT_EQ(AllocationsDuring([&] { (*loc)->AddOdometry(OdomSample{3.0, 1.0, 0.3}); }), 0);
+}
+
+TEST(AllocTest, FusionRelocalizationAndYawRateSearchAreAllocationFree) {
+  // The paths a scan takes when the gated association alone fails, each run the
+  // first time inside the count: a weak two-reflector scan (fusion), a heading
+  // 8 deg off the prediction (relocalization), a yaw-rate step (search and the
+  // scan's own yaw rate).
+  const ReflectorMap map = testing::HallMap();
+  auto loc = Localizer::Create({}, map, nullptr, Pose2());
+  ASSERT_TRUE(loc.ok());
+  testing::SyntheticScanner scanner;
+  const Pose2 still(7.0, 4.0, 0.6);
+  std::vector<Scan> warm, hard;
+  for (int i = 0; i < 10; ++i)
+    warm.push_back(testing::MakeScan(scanner, map, still, Eigen::Vector3d::Zero(), 1.0 + 0.05 * i));
+  const ReflectorMap two = testing::MakeMap({{8.7, 0.6}, {9.8, 5.7}});
+  double t = 1.5;
+  for (int i = 0; i < 3; ++i, t += 0.05)
+    hard.push_back(testing::MakeScan(scanner, two, still, Eigen::Vector3d::Zero(), t));
+  for (int i = 0; i < 3; ++i, t += 0.05)
+    hard.push_back(testing::MakeScan(scanner, map, still, Eigen::Vector3d::Zero(), t));
+  hard.push_back(
+      testing::MakeScan(scanner, map, Pose2(7.0, 4.0, 0.6 + DegToRad(8.0)), Eigen::Vector3d::Zero(), t));
+  t += 0.05;
+  hard.push_back(testing::MakeScan(scanner, map, Pose2(7.0, 4.0, 0.6 + DegToRad(8.0)),
+                                   Eigen::Vector3d(0.0, 0.0, 0.8), t));
+  for (const Scan& s : warm) (*loc)->Process(s);
+  long localized = 0;
+  const long allocations = AllocationsDuring([&] {
+    for (const Scan& s : hard) localized += IsLocalized((*loc)->Process(s).status);
+  });
+  std::printf("localized %ld of %zu\n", localized, hard.size());
+  EXPECT_GE(localized, 6);  // measured 8 of 8
+  EXPECT_EQ(allocations, 0);
 }
 
 }  // namespace

@@ -2,11 +2,11 @@
 // table behind the pose CSV column.
 #include "reflo/core/fail_reason.h"
 
+#include <gtest/gtest.h>
+
 #include <memory>
 #include <random>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "reflo/core/localizer.h"
 #include "synthetic_scan.h"
@@ -32,7 +32,8 @@ const Pose2 kHallPose(7.0, 4.0, 0.6);
 void LockOnHall(Localizer* loc) {
   SyntheticScanner scanner;
   for (int k = 0; k < 3; ++k) {
-    ASSERT_TRUE(IsLocalized(loc->Process(MakeScan(scanner, HallMap(), kHallPose, kStill, 1.0 + 0.05 * k)).status));
+    ASSERT_TRUE(
+        IsLocalized(loc->Process(MakeScan(scanner, HallMap(), kHallPose, kStill, 1.0 + 0.05 * k)).status));
   }
 }
 
@@ -99,7 +100,8 @@ TEST(FailReasonTest, InitAmbiguous) {
   const ReflectorMap twins = MakeMap({{0, 0}, {3.1, 0.2}, {0.4, 4.3}, {60, 0}, {63.1, 0.2}, {60.4, 4.3}});
   auto loc = Make(twins);
   const ReflectorMap seen = MakeMap({{0, 0}, {3.1, 0.2}, {0.4, 4.3}});
-  const LocalizationResult& r = loc->Process(MakeScan(SyntheticScanner(), seen, Pose2(1.2, 1.5, 0.3), kStill, 1.0));
+  const LocalizationResult& r =
+      loc->Process(MakeScan(SyntheticScanner(), seen, Pose2(1.2, 1.5, 0.3), kStill, 1.0));
   EXPECT_EQ(r.status, NavStatus::kNotLocalized);
   EXPECT_EQ(r.reason, FailReason::kInitAmbiguous);
 }
@@ -141,7 +143,8 @@ TEST(FailReasonTest, WeakGeometry) {
   SyntheticScanner scanner;
   scanner.background = 29.0;
   const Pose2 pose(7.0, 4.0, 0.0);
-  for (int k = 0; k < 3; ++k) ASSERT_TRUE(IsLocalized(loc->Process(MakeScan(scanner, map, pose, kStill, 1.0 + 0.05 * k)).status));
+  for (int k = 0; k < 3; ++k)
+    ASSERT_TRUE(IsLocalized(loc->Process(MakeScan(scanner, map, pose, kStill, 1.0 + 0.05 * k)).status));
   const LocalizationResult& r = loc->Process(MakeScan(scanner, far, pose, kStill, 1.15));
   EXPECT_EQ(r.detected, 3);
   EXPECT_EQ(r.status, NavStatus::kMismatch);
@@ -188,7 +191,8 @@ TEST(FailReasonTest, RelocAmbiguous) {
   const Pose2 centre(4.0, 4.0, 0.0);
   loc->SetPose(centre, 0.95);
   SyntheticScanner scanner;
-  for (int k = 0; k < 3; ++k) ASSERT_TRUE(IsLocalized(loc->Process(MakeScan(scanner, lattice, centre, kStill, 1.0 + 0.05 * k)).status));
+  for (int k = 0; k < 3; ++k)
+    ASSERT_TRUE(IsLocalized(loc->Process(MakeScan(scanner, lattice, centre, kStill, 1.0 + 0.05 * k)).status));
   const LocalizationResult& r =
       loc->Process(MakeScan(scanner, lattice, Pose2(4.0, 4.0, kPi / 4.0), kStill, 1.15));
   EXPECT_EQ(r.status, NavStatus::kMismatch);

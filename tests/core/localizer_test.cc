@@ -1,13 +1,13 @@
 // The localizer end to end on exact synthetic scans (synthetic_scan.h).
 #include "reflo/core/localizer.h"
-#include "reflo/core/motion_model.h"
+
+#include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 #include <limits>
 
-#include <gtest/gtest.h>
-
+#include "reflo/core/motion_model.h"
 #include "synthetic_scan.h"
 
 namespace reflo {
@@ -35,7 +35,8 @@ TEST(LocalizerTest, StaticScanLocksAndTracks) {
   for (int i = 0; i < 5; ++i) {
     const Scan scan = MakeScan(scanner, map, truth, Eigen::Vector3d::Zero(), 100.0 + 0.05 * i);
     const LocalizationResult& r = loc->Process(scan);
-    ASSERT_TRUE(IsLocalized(r.status)) << "scan " << i << " status " << int(r.status) << " detected " << r.detected;
+    ASSERT_TRUE(IsLocalized(r.status))
+        << "scan " << i << " status " << int(r.status) << " detected " << r.detected;
     // Exact geometry, no noise: measured < 1 mm; margin 2 mm for the beam quantisation.
     EXPECT_LT(PosError(r.T_map_vehicle, truth), 0.003) << i;
     EXPECT_LT(std::abs(NormalizeAngle(r.T_map_vehicle.theta - truth.theta)), 0.002);
@@ -119,25 +120,25 @@ TEST(LocalizerTest, BadScansNeverCrashOrNaN) {
   ASSERT_TRUE(loc);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   std::vector<Scan> bad;
-  bad.push_back(EmptyScan(0));                 // no beams
-  bad.push_back(EmptyScan(1440));              // no returns
+  bad.push_back(EmptyScan(0));     // no beams
+  bad.push_back(EmptyScan(1440));  // no returns
   Scan s = EmptyScan(1440);
-  s.ranges.assign(1440, 5.0);                  // returns, all-zero intensities
+  s.ranges.assign(1440, 5.0);  // returns, all-zero intensities
   bad.push_back(s);
-  s.ranges.assign(1440, nan);                  // NaN ranges
+  s.ranges.assign(1440, nan);  // NaN ranges
   s.intensities.assign(1440, 3000);
   bad.push_back(s);
-  bad.push_back(EmptyScan(1));                 // a single beam
+  bad.push_back(EmptyScan(1));  // a single beam
   s = EmptyScan(1440);
-  s.angle_increment = 1e6;                     // absurd increment
+  s.angle_increment = 1e6;  // absurd increment
   bad.push_back(s);
   s.angle_increment = nan;
   bad.push_back(s);
   s = EmptyScan(10);
-  s.intensities.resize(3);                     // size mismatch
+  s.intensities.resize(3);  // size mismatch
   bad.push_back(s);
   s = EmptyScan(1440);
-  s.stamp = nan;                               // no clock
+  s.stamp = nan;  // no clock
   bad.push_back(s);
   for (const Scan& scan : bad) {
     const LocalizationResult& r = loc->Process(scan);
@@ -172,9 +173,11 @@ TEST(LocalizerTest, JumpIsRejected) {
   auto loc = MakeLocalizer(map);
   ASSERT_TRUE(loc);
   SyntheticScanner scanner;
-  ASSERT_TRUE(IsLocalized(loc->Process(MakeScan(scanner, map, Pose2(7, 4, 0.6), Eigen::Vector3d::Zero(), 1.0)).status));
+  ASSERT_TRUE(IsLocalized(
+      loc->Process(MakeScan(scanner, map, Pose2(7, 4, 0.6), Eigen::Vector3d::Zero(), 1.0)).status));
   // The map is irregular: a scan from 2 m away cannot be associated at the old pose, or is a jump.
-  const LocalizationResult& r = loc->Process(MakeScan(scanner, map, Pose2(7.0, 2.0, 0.6), Eigen::Vector3d::Zero(), 1.05));
+  const LocalizationResult& r =
+      loc->Process(MakeScan(scanner, map, Pose2(7.0, 2.0, 0.6), Eigen::Vector3d::Zero(), 1.05));
   EXPECT_EQ(r.status, NavStatus::kMismatch);
   EXPECT_LT(PosError(r.T_map_vehicle, Pose2(7, 4, 0.6)), 0.01);
 }
@@ -190,7 +193,8 @@ TEST(LocalizerTest, CreateRejectsBadInput) {
   ReflectorMap nan_map = HallMap();
   nan_map.reflectors[3].position.x() = std::numeric_limits<double>::quiet_NaN();
   EXPECT_FALSE(Localizer::Create({}, nan_map, nullptr, Pose2()).ok());
-  EXPECT_FALSE(Localizer::Create({}, HallMap(), nullptr, Pose2(std::numeric_limits<double>::infinity(), 0, 0)).ok());
+  EXPECT_FALSE(
+      Localizer::Create({}, HallMap(), nullptr, Pose2(std::numeric_limits<double>::infinity(), 0, 0)).ok());
 }
 
 TEST(LocalizerTest, CollinearOnlyMapIsReportedNotGarbage) {
@@ -213,7 +217,9 @@ TEST(LocalizerTest, CollinearOnlyMapIsReportedNotGarbage) {
 bool TrackStill(Localizer* loc, const ReflectorMap& map, const Pose2& pose, int scans) {
   bool all = true;
   for (int i = 0; i < scans; ++i) {
-    all &= IsLocalized(loc->Process(MakeScan(SyntheticScanner(), map, pose, Eigen::Vector3d::Zero(), 1.0 + 0.05 * i)).status);
+    all &= IsLocalized(
+        loc->Process(MakeScan(SyntheticScanner(), map, pose, Eigen::Vector3d::Zero(), 1.0 + 0.05 * i))
+            .status);
   }
   return all;
 }
@@ -233,7 +239,8 @@ TEST(LocalizerTest, RelocalizesInTheSameScanWhenThePredictionIsOff) {
   no_reloc.tracking.relocalize = false;
   auto plain = MakeLocalizer(map, no_reloc);
   TrackStill(plain.get(), map, pose, 3);
-  EXPECT_EQ(plain->Process(MakeScan(scanner, map, turned, Eigen::Vector3d::Zero(), 1.15)).status, NavStatus::kMismatch);
+  EXPECT_EQ(plain->Process(MakeScan(scanner, map, turned, Eigen::Vector3d::Zero(), 1.15)).status,
+            NavStatus::kMismatch);
   const LocalizationResult& r = loc->Process(MakeScan(scanner, map, turned, Eigen::Vector3d::Zero(), 1.15));
   ASSERT_TRUE(IsLocalized(r.status)) << ToString(r.reason);
   EXPECT_LT(PosError(r.T_map_vehicle, turned), 0.003);
@@ -252,7 +259,8 @@ TEST(LocalizerTest, TwoReflectorsAreFusedWithAGoodPrediction) {
   ASSERT_TRUE(TrackStill(loc.get(), map, pose, 4));
   const ReflectorMap two = testing::MakeMap({{8.7, 0.6}, {9.8, 5.7}});
   for (int i = 0; i < 10; ++i) {
-    const LocalizationResult& r = loc->Process(MakeScan(scanner, two, pose, Eigen::Vector3d::Zero(), 1.2 + 0.05 * i));
+    const LocalizationResult& r =
+        loc->Process(MakeScan(scanner, two, pose, Eigen::Vector3d::Zero(), 1.2 + 0.05 * i));
     ASSERT_EQ(r.status, NavStatus::kNormal) << i << " " << ToString(r.reason);
     EXPECT_EQ(r.matched, 2);
     EXPECT_TRUE(r.has_covariance);
@@ -264,7 +272,8 @@ TEST(LocalizerTest, TwoReflectorsAreFusedWithAGoodPrediction) {
   no_fusion.tracking.fuse_weak = false;
   auto plain = MakeLocalizer(map, no_fusion);
   TrackStill(plain.get(), map, pose, 4);
-  EXPECT_EQ(plain->Process(MakeScan(scanner, two, pose, Eigen::Vector3d::Zero(), 1.2)).status, NavStatus::kMismatch);
+  EXPECT_EQ(plain->Process(MakeScan(scanner, two, pose, Eigen::Vector3d::Zero(), 1.2)).status,
+            NavStatus::kMismatch);
 }
 
 TEST(LocalizerTest, AYawRateTheTrackDidNotPredictIsFoundInTheScan) {

@@ -1,12 +1,12 @@
 #include "reflo/core/motion_model.h"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 namespace reflo {
 namespace {
@@ -98,8 +98,8 @@ TEST(MotionModelTest, YawRampIsPredictedWithItsAcceleration) {
   EXPECT_LT(err_ca, 0.003);
   // The window straddles the ramp's start, so the line fit is 4.19 (measured), not 4.67.
   EXPECT_NEAR(ca.yaw_accel(), 1.4 / 0.3, 0.7);
-  std::printf("ramp: constant velocity %.5f rad, with acceleration %.5f rad, yaw accel %.3f\n", err_cv, err_ca,
-              ca.yaw_accel());
+  std::printf("ramp: constant velocity %.5f rad, with acceleration %.5f rad, yaw accel %.3f\n", err_cv,
+              err_ca, ca.yaw_accel());
   EXPECT_EQ(cv.yaw_accel(), 0.0);
   // Its noise grows with the measured acceleration and with the time since the last pose.
   EXPECT_GT(ca.Noise(exact[7].first).sigma_theta, cv.Noise(exact[7].first).sigma_theta);

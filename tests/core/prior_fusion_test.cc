@@ -1,9 +1,9 @@
 #include "reflo/core/prior_fusion.h"
 
-#include <cmath>
+#include <gtest/gtest.h>
 
 #include <Eigen/LU>
-#include <gtest/gtest.h>
+#include <cmath>
 
 namespace reflo {
 namespace {

@@ -1,9 +1,9 @@
 #include "reflo/core/scan_twist.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "reflo/core/localizer.h"
 #include "reflo/core/motion_model.h"
@@ -50,7 +50,8 @@ TEST(ScanTwistTest, RecoversTheYawRateOfAnExactTurningScan) {
     const Eigen::Vector3d guess(2.6, 0.0, omega + 0.5);
     ScanTwistResult r;
     ASSERT_TRUE(EstimateScanYawRate(m.data(), static_cast<int>(m.size()), t_end, t_end - 0.025, 0.0, guess,
-                                    Pose2(T_end.x, T_end.y, T_end.theta + 0.005), T_vehicle_lidar, 0.005, &r));
+                                    Pose2(T_end.x, T_end.y, T_end.theta + 0.005), T_vehicle_lidar, 0.005,
+                                    &r));
     std::printf("omega %.2f: estimated %.4f (sigma %.4f), heading error %.5f rad\n", omega, r.yaw_rate,
                 r.sigma_yaw_rate, NormalizeAngle(r.T_map_lidar.theta - T_end.theta));
     EXPECT_NEAR(r.yaw_rate, omega, 0.03) << omega;
@@ -64,10 +65,10 @@ TEST(ScanTwistTest, RecoversTheYawRateOfAnExactTurningScan) {
 TEST(ScanTwistTest, RefusesUnobservableInput) {
   std::vector<TimedMatch> same_time = {{{1, 0}, 1.0, {1, 0}}, {{0, 1}, 1.0, {0, 1}}, {{-1, 0}, 1.0, {-1, 0}}};
   ScanTwistResult r;
-  EXPECT_FALSE(EstimateScanYawRate(same_time.data(), 3, 1.0, 1.0, 0.0, Eigen::Vector3d::Zero(), Pose2(), Pose2(),
-                                   0.005, &r));
-  EXPECT_FALSE(EstimateScanYawRate(same_time.data(), 2, 1.0, 1.0, 0.0, Eigen::Vector3d::Zero(), Pose2(), Pose2(),
-                                   0.005, &r));
+  EXPECT_FALSE(EstimateScanYawRate(same_time.data(), 3, 1.0, 1.0, 0.0, Eigen::Vector3d::Zero(), Pose2(),
+                                   Pose2(), 0.005, &r));
+  EXPECT_FALSE(EstimateScanYawRate(same_time.data(), 2, 1.0, 1.0, 0.0, Eigen::Vector3d::Zero(), Pose2(),
+                                   Pose2(), 0.005, &r));
 }
 
 }  // namespace

@@ -2,11 +2,11 @@
 // ramps, U-turns and a reverse leg, weak geometry and blind stretches, with and
 // without wheel odometry. Tolerances are the measured values (seed noted) with
 // a stated margin; the same figures are in the README's second accuracy table.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "reflo/core/localizer.h"
 #include "reflo/sim/scan_simulator.h"
@@ -33,17 +33,20 @@ TrackStats Drive(const std::string& name, uint64_t seed, bool odometry) {
   auto s = sim::MakeScenario(name, params);
   EXPECT_TRUE(s.ok()) << s.status().message();
   if (!s.ok()) return st;
-  auto loc = Localizer::Create({}, s->map, s->init_map ? &*s->init_map : nullptr, s->nominal_mount.T_vehicle_lidar);
+  auto loc =
+      Localizer::Create({}, s->map, s->init_map ? &*s->init_map : nullptr, s->nominal_mount.T_vehicle_lidar);
   EXPECT_TRUE(loc.ok()) << loc.status().message();
   if (!loc.ok()) return st;
-  const std::vector<OdomSample> odom = odometry ? sim::SimulateOdometry(*s, 0.0, seed) : std::vector<OdomSample>();
+  const std::vector<OdomSample> odom =
+      odometry ? sim::SimulateOdometry(*s, 0.0, seed) : std::vector<OdomSample>();
   size_t next_odom = 0;
   sim::ScanSimulator simulator(*s, seed);
   Scan scan;
   PoseRecord truth;
   bool locked = false;
   while (simulator.Next(&scan, &truth)) {
-    while (next_odom < odom.size() && odom[next_odom].stamp <= scan.EndTime()) (*loc)->AddOdometry(odom[next_odom++]);
+    while (next_odom < odom.size() && odom[next_odom].stamp <= scan.EndTime())
+      (*loc)->AddOdometry(odom[next_odom++]);
     const LocalizationResult& r = (*loc)->Process(scan);
     ++st.scans;
     const bool ok = IsLocalized(r.status);
@@ -63,11 +66,11 @@ TrackStats Drive(const std::string& name, uint64_t seed, bool odometry) {
     st.max_head = std::max(st.max_head, head);
     if (pos > 0.10 || head > DegToRad(1.0)) ++st.false_confidence;
   }
-  std::printf("%s seed %d %s: status 4/5 %d, localized with >= 3 in view %.1f %%, mean %.2f mm, max %.1f mm, "
-              "heading max %.3f deg, false confidence %d\n",
-              name.c_str(), static_cast<int>(seed), odometry ? "odometry" : "LiDAR only", st.lost_after_lock,
-              100.0 * st.share(), 1e3 * st.mean_pos(), 1e3 * st.max_pos, RadToDeg(st.max_head),
-              st.false_confidence);
+  std::printf(
+      "%s seed %d %s: status 4/5 %d, localized with >= 3 in view %.1f %%, mean %.2f mm, max %.1f mm, "
+      "heading max %.3f deg, false confidence %d\n",
+      name.c_str(), static_cast<int>(seed), odometry ? "odometry" : "LiDAR only", st.lost_after_lock,
+      100.0 * st.share(), 1e3 * st.mean_pos(), 1e3 * st.max_pos, RadToDeg(st.max_head), st.false_confidence);
   return st;
 }
 

@@ -10,9 +10,8 @@
 #ifndef REFLO_CORE_MATCHER_H_
 #define REFLO_CORE_MATCHER_H_
 
-#include <vector>
-
 #include <Eigen/Core>
+#include <vector>
 
 #include "reflo/core/assignment.h"
 #include "reflo/core/localizer_options.h"
@@ -38,12 +37,12 @@ class NavigationMatcher {
                  std::vector<Match>* matches);
   // The same with the prediction's 1-sigma given directly (position m, heading
   // rad; each raised to at least the options' per-scan values).
-  void AssociateWithSigma(const std::vector<Eigen::Vector2d>& p_lidar, const Pose2& T_map_lidar, double sigma_xy,
-                          double sigma_theta, std::vector<Match>* matches);
+  void AssociateWithSigma(const std::vector<Eigen::Vector2d>& p_lidar, const Pose2& T_map_lidar,
+                          double sigma_xy, double sigma_theta, std::vector<Match>* matches);
 
  private:
-  void AssociateGnn(const std::vector<Eigen::Vector2d>& p_lidar, const Pose2& T_map_lidar, double sxy, double sth,
-                    std::vector<Match>* matches);
+  void AssociateGnn(const std::vector<Eigen::Vector2d>& p_lidar, const Pose2& T_map_lidar, double sxy,
+                    double sth, std::vector<Match>* matches);
   void AssociatePaper(const std::vector<Eigen::Vector2d>& p_lidar, const Pose2& T_map_lidar, double inflation,
                       std::vector<Match>* matches);
 
@@ -60,7 +59,7 @@ class NavigationMatcher {
   std::vector<int> row_to_col_;
   std::vector<double> sigma2_;  // per row
   std::vector<int> order_;
-  std::vector<char> taken_;     // per map reflector, paper mode
+  std::vector<char> taken_;  // per map reflector, paper mode
 };
 
 }  // namespace reflo

@@ -7,9 +7,8 @@
 #ifndef REFLO_CORE_MOTION_MODEL_H_
 #define REFLO_CORE_MOTION_MODEL_H_
 
-#include <array>
-
 #include <Eigen/Core>
+#include <array>
 
 #include "reflo/core/localizer_options.h"
 #include "reflo/core/pose2.h"

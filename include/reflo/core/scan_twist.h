@@ -22,8 +22,8 @@ struct TimedMatch {
 };
 
 struct ScanTwistResult {
-  Pose2 T_map_lidar;         // at t_end
-  double yaw_rate = 0.0;     // rad/s, vehicle
+  Pose2 T_map_lidar;            // at t_end
+  double yaw_rate = 0.0;        // rad/s, vehicle
   double sigma_yaw_rate = 0.0;  // rad/s, 1-sigma for point noise sigma_point
   double yaw_accel = 0.0;       // rad/s^2, within the scan
 };
