@@ -162,4 +162,5 @@ Eigen::Matrix3d LocalizerImpl::HonestCovariance(const Pose2& T_map_lidar, double
   const Eigen::Matrix3d cov = info.inverse() * (scale * scale);
   return cov.allFinite() ? cov : Eigen::Matrix3d::Identity() * std::numeric_limits<double>::infinity();
 }
+
 }  // namespace reflo::internal

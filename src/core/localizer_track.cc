@@ -14,9 +14,11 @@ bool LocalizerImpl::IsJump(const Pose2& T_map_vehicle, const Pose2& T_pred, doub
          drot > options_.motion.max_yaw_rate * dt + options_.motion.jump_slack_rotation;
 }
 
-// One scan while tracking: gated association at the prediction; when that
-// fails, a weak scan is fused with the prediction, or the scan relocalizes
-// near it; only when all of that fails is the scan a miss (status 4).
+// One scan while tracking: gated association at the prediction (re-de-skewed
+// with the scan's own yaw rate where it changed); when that fails, yaw rates
+// around the predicted one are tried, a weak scan is fused with the prediction,
+// or the scan relocalizes near it; only when all of that fails is the scan a
+// miss (status 4, or 5 after status.max_consecutive_failures of them).
 void LocalizerImpl::Track(double stamp) {
   const double dt = std::max(0.0, stamp - motion_.last_stamp());
   const Pose2 T_pred = motion_.Predict(stamp);
@@ -157,4 +159,5 @@ bool LocalizerImpl::Fuse(double stamp, const Pose2& T_pred_lidar, const Eigen::M
   result_.reason = FailReason::kWeakGeometry;
   return true;
 }
+
 }  // namespace reflo::internal

@@ -34,6 +34,8 @@ void LocalizerImpl::DeskewWith(double stamp, const Eigen::Vector3d& twist) {
 // rate changed (its heading against the last fix, or the change since the
 // history's twist), the yaw rate is estimated from this scan's own matches
 // (EstimateScanYawRate) and the scan de-skewed with it and solved again.
+// False when that yaw rate contradicts the fix and the scan cannot be solved
+// with it: the fix is bent and must not be reported.
 bool LocalizerImpl::RedeskewFromFix(double stamp, double dt, const Pose2& T_pred, const Eigen::Vector3d& used,
                                     Pose2* T_map_vehicle) {
   if (options_.motion.deskew != DeskewMode::kPerBeam || !(dt > 0.0) || dt > kMaxRedeskewInterval ||
@@ -47,7 +49,7 @@ bool LocalizerImpl::RedeskewFromFix(double stamp, double dt, const Pose2& T_pred
   const double yaw_accel = motion_.HistoryTwistAt(&previous, &t_previous) && t_mid - t_previous > 0.02
                                ? (between - previous.z()) / (t_mid - t_previous)
                                : 0.0;
-  // The yaw rate changing: the scan's own yaw rate is worth its cost (~20 us).
+  // Only where the yaw rate changes is the scan's own worth estimating.
   if (std::abs(between - used.z()) < kRedeskewYawRate && std::abs(yaw_accel) < kRedeskewYawAccel) return true;
   timed_.clear();
   for (const Match& m : matches_) {
@@ -178,4 +180,5 @@ bool LocalizerImpl::SearchYawRate(double stamp, double dt, const Pose2& T_pred, 
   }
   return true;
 }
+
 }  // namespace reflo::internal
