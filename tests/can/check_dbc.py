@@ -9,7 +9,7 @@
 3. The same for the input frames.
 4. can-utils' log2asc converts both logs with exit 0 and no error text.
 5. The quality frame's Reason VAL_ table names every FailReason code with the
-   pose CSV's word (reasons.csv, from fail_reason.cc; code 0 is "none").
+   pose CSV's word (reasons.csv, from fail_reason.h; code 0 is "none").
 
 Exit 77 (CTest SKIP_RETURN_CODE) only when python-can or canmatrix is missing.
 """
@@ -117,7 +117,7 @@ def check_reasons(db, expected_path):
     if sig is None:
         return
     values = {int(k): v for k, v in sig.values.items()}
-    check(values == expected, "DBC Reason VAL_ %s, fail_reason.cc says %s" % (values, expected))
+    check(values == expected, "DBC Reason VAL_ %s, fail_reason.h says %s" % (values, expected))
     check(int(sig.max) == max(expected), "DBC Reason range max %s, last code %d" % (sig.max, max(expected)))
 
 

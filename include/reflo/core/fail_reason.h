@@ -34,10 +34,34 @@ inline constexpr FailReason kAllFailReasons[] = {
 };
 inline constexpr int kNumFailReasons = static_cast<int>(sizeof(kAllFailReasons) / sizeof(kAllFailReasons[0]));
 
-// The CSV word: "" for kNone, else e.g. "no_association".
-const char* ToString(FailReason reason);
+// The CSV word: "" for kNone, else e.g. "no_association". Header-only, so
+// that the file formats (reflo_io) need core's headers, not its library.
+inline const char* ToString(FailReason reason) {
+  switch (reason) {
+    case FailReason::kNone: return "";
+    case FailReason::kNoDetections: return "no_detections";
+    case FailReason::kFewDetections: return "few_detections";
+    case FailReason::kNoAssociation: return "no_association";
+    case FailReason::kWeakGeometry: return "weak_geometry";
+    case FailReason::kRms: return "rms";
+    case FailReason::kJump: return "jump";
+    case FailReason::kInitNoHypothesis: return "init_no_hypothesis";
+    case FailReason::kInitAmbiguous: return "init_ambiguous";
+    case FailReason::kTentative: return "tentative";
+    case FailReason::kRelocAmbiguous: return "reloc_ambiguous";
+    case FailReason::kInvalidScan: return "invalid_scan";
+  }
+  return "?";
+}
+
 // The inverse of ToString ("" gives kNone); nullopt for an unknown word.
-std::optional<FailReason> ParseFailReason(std::string_view word);
+inline std::optional<FailReason> ParseFailReason(std::string_view word) {
+  for (FailReason r : kAllFailReasons) {
+    if (word == ToString(r)) return r;
+  }
+  return std::nullopt;
+}
+
 inline uint8_t FailReasonCode(FailReason reason) { return static_cast<uint8_t>(reason); }
 
 }  // namespace reflo
