@@ -38,7 +38,6 @@ const LocalizationResult& LocalizerImpl::Process(const Scan& scan) {
   const double stamp = std::isfinite(end) ? end : result_.stamp;
   extractor_.Extract(scan, &detections_);
   beam_step_ = std::isfinite(scan.angle_increment) ? std::abs(scan.angle_increment) : 0.0;
-  associations_.clear();
   result_.stamp = stamp;
   result_.detected = static_cast<int>(detections_.size());
   result_.reason = FailReason::kNone;
@@ -104,14 +103,13 @@ FailReason LocalizerImpl::DetectionReason(FailReason otherwise) const {
 void LocalizerImpl::Initialize(double stamp) {
   Deskew(stamp);  // the odometry's or the decaying last motion; zero before the first fix
   // First initialization: the initialization map (SORLA's workflow), then the
-  // whole navigation map. Lost: near the coasting pose, then the whole navigation map.
+  // whole navigation map. Lost: the whole navigation map. A lost track's pose
+  // is too stale to narrow the search: in a regular layout a region around it
+  // can hold a shifted constellation and not the true one (measured in the
+  // recovery scenario: a 3 m alias).
   InitResult init;
   bool from_init_map = false;
   const bool lost = state_ == TrackState::kLost;
-  // A lost track's pose is too stale to narrow the search: in a regular layout
-  // a region around it can hold a shifted constellation and not the true one
-  // (measured in the recovery scenario: a 3 m alias). Lost means global.
-  const Pose2 T_coast = lost && motion_.has_pose() ? motion_.Predict(stamp) : Pose2();
   if (!lost || !global_initializer_) {
     init = initializer_.Run(points_);
     from_init_map = has_init_map_ && !lost;
@@ -155,7 +153,7 @@ void LocalizerImpl::Initialize(double stamp) {
   result_.reason = DetectionReason(reason);
   if (lost) {
     result_.status = NavStatus::kFailure;
-    result_.T_map_vehicle = motion_.has_pose() ? T_coast : Pose2();
+    result_.T_map_vehicle = motion_.has_pose() ? motion_.Predict(stamp) : Pose2();  // coasting
     result_.velocity = motion_.Twist(stamp);
   } else {
     result_.status = NavStatus::kNotLocalized;

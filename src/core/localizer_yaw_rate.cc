@@ -20,12 +20,12 @@ void LocalizerImpl::DeskewVarying(double stamp, const Eigen::Vector3d& twist, do
 }
 
 void LocalizerImpl::DeskewWith(double stamp, const Eigen::Vector3d& twist) {
-  points_.clear();
-  for (const Detection& d : detections_) {
-    points_.push_back(options_.motion.deskew == DeskewMode::kPerBeam
-                          ? DeskewToEnd(d.p_lidar, d.time, stamp, twist, T_vehicle_lidar_)
-                          : d.p_lidar);
+  if (options_.motion.deskew == DeskewMode::kPerBeam) {
+    DeskewVarying(stamp, twist, stamp, Eigen::Vector3d::Zero());
+    return;
   }
+  points_.clear();
+  for (const Detection& d : detections_) points_.push_back(d.p_lidar);
 }
 
 // Without odometry the de-skew twist comes from fixes before this scan and
@@ -114,7 +114,6 @@ double LocalizerImpl::MatchedTimeSpread() const {
 
 // The points and matches of the attempt at the prediction, for the fusion and relocalization after it.
 void LocalizerImpl::RestoreAttempt(double stamp, const Pose2& T_pred, double sxy, double sth) {
-  ClearFix();
   Deskew(stamp);
   Pose2 unused;
   Solve(T_pred * T_vehicle_lidar_, sxy, sth, &unused);
