@@ -1,5 +1,6 @@
 // De-skew, the scan's own yaw rate, and the yaw-rate search: what keeps a
 // LiDAR-only track through corner ramps and S-bends.
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -112,6 +113,75 @@ bool LocalizerImpl::RedeskewFromFix(double stamp, double dt, const Pose2& T_pred
   Solve(*T_map_vehicle * T_vehicle_lidar_, options_.matching.prediction_sigma_xy,
         options_.matching.prediction_sigma_theta, T_map_vehicle);
   return true;
+}
+
+// Without a measured velocity the scan is de-skewed with the carried one,
+// decayed to zero after a long blind stretch, while the vehicle may move at
+// 2 m/s: 0.1 m in one revolution. Backing out of a corridor, the reflectors
+// it sees lie on both sides of the scan's seam (beam 0 points backwards), so
+// the two groups disagree by that much (recovery: rms 40 mm, refused as weak
+// geometry for 1-2 s, and a tentative fix 77 mm off). The scan's own twist
+// de-skews it and it is solved again; the better fit is kept, and its
+// covariance includes the twist's uncertainty.
+void LocalizerImpl::SolveWithScanTwist(double stamp, const Pose2& T_init_lidar, Attempt* attempt,
+                                       Pose2* T_map_vehicle) {
+  has_scan_twist_ = false;
+  // Odometry de-skews well; a lost track's old poses measured a velocity seconds ago.
+  if (options_.motion.deskew != DeskewMode::kPerBeam || motion_.OdometryCovers(stamp - kScanPeriod, stamp)) return;
+  const double sxy = options_.matching.prediction_sigma_xy, sth = options_.matching.prediction_sigma_theta;
+  const bool first_ok = *attempt == Attempt::kOk;
+  const double rms_first = first_ok ? result_.rms : std::numeric_limits<double>::infinity();
+  const Pose2 T_start = first_ok ? *T_map_vehicle * T_vehicle_lidar_ : T_init_lidar;
+  const Eigen::Vector3d used = motion_.DeskewTwist(stamp);
+  matcher_.AssociateWithSigma(points_, T_start, sxy, sth, &matches_);
+  timed_.clear();
+  for (const Match& m : matches_) {
+    const Detection& d = detections_[m.detection];
+    double sigma_range = 0.0, sigma_bearing = 0.0;
+    CentreSigmas(d, &sigma_range, &sigma_bearing);
+    timed_.push_back(TimedMatch{d.p_lidar, d.time, nav_index_.point(m.map_index), sigma_range, sigma_bearing});
+  }
+  const MotionOptions& mo = options_.motion;
+  const Eigen::Vector3d prior_sigma(mo.max_speed / 3.0, mo.max_speed / 3.0, mo.max_yaw_rate / 3.0);
+  ScanTwistFit fit;
+  bool use = static_cast<int>(timed_.size()) >= kMinScanTwistMatches &&
+             EstimateScanTwist(timed_.data(), static_cast<int>(timed_.size()), stamp, used, prior_sigma, T_start,
+                               T_vehicle_lidar_, &fit) &&
+             std::sqrt(fit.twist_cov(0, 0) + fit.twist_cov(1, 1)) <= kMaxScanTwistSpeedSigma &&
+             fit.twist.head<2>().norm() <= mo.max_speed && std::abs(fit.twist.z()) <= mo.max_yaw_rate;
+  // Only a twist the scan plainly shows: free, it also fits the noise of a
+  // standing vehicle's scan (init with 4 reflectors: 0.79 -> 2.65 mm mean).
+  if (use) {
+    const Eigen::Vector3d d = fit.twist - used;
+    use = d.dot(fit.twist_cov.ldlt().solve(d)) > kScanTwistGate * kScanTwistGate;
+  }
+  Pose2 T_second;
+  if (use) {
+    DeskewWith(stamp, fit.twist);
+    ClearFix();
+    use = Solve(fit.T_map_lidar, sxy, sth, &T_second) == Attempt::kOk && result_.rms < rms_first;
+  }
+  if (use) {
+    // The pose with the twist free, as uncertain as the residuals say.
+    const double scale = std::max(1.0, result_.rms / options_.refinement.sigma_range);
+    const Eigen::Matrix3d cov_twist = TransformCovariance(fit.pose_cov * (scale * scale),
+                                                          T_second * T_vehicle_lidar_, T_lidar_vehicle_);
+    if (cov_twist.trace() > fix_cov_.trace()) fix_cov_ = cov_twist;
+    if (cov_twist.trace() > result_.covariance.trace()) result_.covariance = cov_twist;
+    const double sigma = std::sqrt(std::max(0.0, fix_cov_(0, 0) + fix_cov_(1, 1)));
+    use = sigma <= options_.status.max_position_sigma;
+  }
+  if (use) {
+    *attempt = Attempt::kOk;
+    *T_map_vehicle = T_second;
+    has_scan_twist_ = true;
+    scan_twist_ = fit.twist;
+    return;
+  }
+  // The first solve stands (its result fields are restored by solving it again).
+  DeskewWith(stamp, used);
+  ClearFix();
+  *attempt = Solve(T_init_lidar, sxy, sth, T_map_vehicle);
 }
 
 // s between the first and the last matched detection of the scan.

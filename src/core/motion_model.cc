@@ -54,6 +54,13 @@ void MotionModel::Reset(bool carry_velocity) {
   kin_ = Kinematics();
 }
 
+void MotionModel::SeedTwist(double stamp, const Eigen::Vector3d& twist_vehicle) {
+  if (!std::isfinite(stamp) || !twist_vehicle.allFinite() || num_poses_ >= 2) return;
+  carried_twist_ = twist_vehicle;
+  carried_stamp_ = stamp;
+  has_carried_ = true;
+}
+
 double MotionModel::last_stamp() const { return num_poses_ ? pose_stamps_[pose_head_] : 0.0; }
 const Pose2& MotionModel::last_pose() const { return poses_[pose_head_]; }
 

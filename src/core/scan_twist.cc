@@ -19,6 +19,8 @@ constexpr int kParams = 5;  // x, y, theta (T_map_lidar at t_end), yaw rate at t
 constexpr double kStep[kParams] = {0.0, 0.0, 0.0, 1e-5, 1e-4};
 using Params = Eigen::Matrix<double, kParams, 1>;
 using Normal = Eigen::Matrix<double, kParams, kParams>;
+// Central-difference step of the whole twist (m/s and rad/s).
+constexpr double kTwistStep = 1e-5;
 
 // p_lidar de-skewed to t_end with the yaw rate at the middle of its interval.
 Eigen::Vector2d DeskewedToEnd(const TimedMatch& m, double yaw_rate, double yaw_accel, double t_end,
@@ -113,6 +115,88 @@ bool EstimateScanYawRate(const TimedMatch* matches, int count, double t_end, dou
   result->yaw_rate = q(3);
   result->sigma_yaw_rate = std::sqrt(cov(3, 3));
   result->yaw_accel = q(4);
+  return true;
+}
+
+void ScanTwistFullResidual(const TimedMatch& m, const double* q, double t_end, const Pose2& T_vehicle_lidar,
+                           Eigen::Vector2d* residual, Eigen::Matrix<double, 2, 6>* jacobian) {
+  const Eigen::Vector3d twist(q[3], q[4], q[5]);
+  const Eigen::Vector2d p_end = DeskewToEnd(m.p_lidar, m.time, t_end, twist, T_vehicle_lidar);
+  Eigen::Matrix2d W;
+  Eigen::Vector2d d_theta;
+  *residual = Whitened(m, p_end, q, &W, &d_theta);
+  if (jacobian == nullptr) return;
+  // As ScanTwistResidual: the pose exactly, the twist (which bends p_end) by central differences.
+  const double c = std::cos(q[2]), s = std::sin(q[2]);
+  Eigen::Matrix2d Rt;
+  Rt << c, s, -s, c;
+  jacobian->leftCols<2>() = W * Rt;
+  jacobian->col(2) = W * d_theta;
+  Eigen::Matrix2d W_unused;
+  for (int k = 3; k < 6; ++k) {
+    double qp[6] = {q[0], q[1], q[2], q[3], q[4], q[5]}, qm[6] = {q[0], q[1], q[2], q[3], q[4], q[5]};
+    qp[k] += kTwistStep;
+    qm[k] -= kTwistStep;
+    const Eigen::Vector2d rp = Whitened(
+        m, DeskewToEnd(m.p_lidar, m.time, t_end, Eigen::Vector3d(qp[3], qp[4], qp[5]), T_vehicle_lidar), qp,
+        &W_unused, nullptr);
+    const Eigen::Vector2d rm = Whitened(
+        m, DeskewToEnd(m.p_lidar, m.time, t_end, Eigen::Vector3d(qm[3], qm[4], qm[5]), T_vehicle_lidar), qm,
+        &W_unused, nullptr);
+    jacobian->col(k) = (rp - rm) / (2.0 * kTwistStep);
+  }
+}
+
+bool EstimateScanTwist(const TimedMatch* matches, int count, double t_end, const Eigen::Vector3d& twist_prior,
+                       const Eigen::Vector3d& prior_sigma, const Pose2& T_map_lidar_guess,
+                       const Pose2& T_vehicle_lidar, ScanTwistFit* fit) {
+  using Params6 = Eigen::Matrix<double, 6, 1>;
+  using Normal6 = Eigen::Matrix<double, 6, 6>;
+  if (matches == nullptr || count < 3 || !T_map_lidar_guess.allFinite() || !twist_prior.allFinite() ||
+      !(prior_sigma.array() > 0.0).all() || !prior_sigma.allFinite()) {
+    return false;
+  }
+  for (int i = 0; i < count; ++i) {
+    if (!(matches[i].sigma_range > 0.0) || !(matches[i].sigma_bearing > 0.0)) return false;
+  }
+  const Eigen::Vector3d w_prior = prior_sigma.cwiseInverse().cwiseAbs2();
+  Params6 q;
+  q << T_map_lidar_guess.x, T_map_lidar_guess.y, T_map_lidar_guess.theta, twist_prior;
+  Eigen::Vector2d e;
+  Eigen::Matrix<double, 2, 6> J;
+  Normal6 H;
+  for (int it = 0; it <= kIterations; ++it) {
+    H.setZero();
+    Params6 g = Params6::Zero();
+    for (int k = 0; k < 3; ++k) {
+      H(3 + k, 3 + k) = w_prior(k);
+      g(3 + k) = w_prior(k) * (q(3 + k) - twist_prior(k));
+    }
+    for (int i = 0; i < count; ++i) {
+      ScanTwistFullResidual(matches[i], q.data(), t_end, T_vehicle_lidar, &e, &J);
+      H += J.transpose() * J;
+      g += J.transpose() * e;
+    }
+    if (it == kIterations) break;
+    const Eigen::LDLT<Normal6> ldlt(H);
+    if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return false;
+    const Params6 step = -ldlt.solve(g);
+    if (!step.allFinite()) return false;
+    q += step;
+  }
+  const Normal6 cov = H.inverse();
+  if (!cov.allFinite() || !q.allFinite()) return false;
+  fit->T_map_lidar = Pose2(q(0), q(1), NormalizeAngle(q(2)));
+  fit->twist = q.tail<3>();
+  fit->twist_cov = cov.bottomRightCorner<3, 3>();
+  fit->pose_cov = cov.topLeftCorner<3, 3>();
+  double sq = 0.0;
+  for (int i = 0; i < count; ++i) {
+    const Eigen::Vector2d p_end = DeskewToEnd(matches[i].p_lidar, matches[i].time, t_end, fit->twist,
+                                              T_vehicle_lidar);
+    sq += (fit->T_map_lidar * p_end - matches[i].p_map).squaredNorm();
+  }
+  fit->rms = std::sqrt(sq / count);
   return true;
 }
 

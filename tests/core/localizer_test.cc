@@ -97,6 +97,37 @@ TEST(LocalizerTest, RotatingVehicleTracksWithDeskew) {
   }
 }
 
+TEST(LocalizerTest, AFirstFixWhileBackingIsDeskewedWithTheScansOwnTwist) {
+  // A vehicle that knows no velocity (its first scan, or its first after a
+  // blind stretch) backing at 2 m/s: the reflectors it sees behind it lie on
+  // both sides of the scan's seam (beam 0 points backwards), seen 50 ms apart,
+  // 0.1 m apart in its motion. The scan's own twist must de-skew it.
+  const ReflectorMap map = testing::MakeMap({{-3.0, -1.7}, {-4.2, 1.6}, {-5.5, -1.4}, {-6.5, 1.8}, {-4.8, -2.3},
+                                             {-3.5, 2.4}, {-6.0, 0.1}});
+  SyntheticScanner scanner;
+  const Eigen::Vector3d twist(-2.0, 0.0, 0.0);
+  const Pose2 start(0.0, 0.0, 0.02);
+  const Scan scan = MakeScan(scanner, map, start, twist, 20.0);
+  const Pose2 truth = start * ExpSE2(twist, scan.EndTime() - scan.stamp);
+  auto loc = MakeLocalizer(map);
+  ASSERT_TRUE(loc);
+  const LocalizationResult& r = loc->Process(scan);
+  std::printf("first fix backing at 2 m/s: status %d (%s), error %.1f mm, rms %.1f mm, sigma %.1f mm\n",
+              static_cast<int>(r.status), ToString(r.reason), 1e3 * PosError(r.T_map_vehicle, truth), 1e3 * r.rms,
+              1e3 * std::sqrt(r.covariance(0, 0) + r.covariance(1, 1)));
+  ASSERT_EQ(r.matched, 7) << ToString(r.reason);
+  // Measured: status 1, 1.1 mm, rms 0.5 mm (without the scan's own twist: tentative, 85 mm off at
+  // rms 31 mm, and the next scan not localized). Margin: 5 mm.
+  EXPECT_LT(PosError(r.T_map_vehicle, truth), 0.005);
+  EXPECT_LT(r.rms, 0.005);
+  // The next scan is predicted with that twist: tracked.
+  const Pose2 next = start * ExpSE2(twist, 0.05);
+  const Scan scan2 = MakeScan(scanner, map, next, twist, 20.05);
+  const LocalizationResult& r2 = loc->Process(scan2);
+  EXPECT_TRUE(IsLocalized(r2.status)) << ToString(r2.reason);
+  EXPECT_LT(PosError(r2.T_map_vehicle, next * ExpSE2(twist, scan2.EndTime() - scan2.stamp)), 0.005);
+}
+
 Scan EmptyScan(int n) {
   Scan s;
   s.stamp = 1.0;

@@ -116,6 +116,55 @@ TEST(ScanTwistTest, JacobianMatchesNumericDerivatives) {
   }
 }
 
+TEST(ScanTwistTest, FullTwistJacobianMatchesNumericDerivatives) {
+  const Pose2 T_vehicle_lidar(0.3, 0.05, 0.02);
+  const TimedMatch m{{-9.0, 1.5}, 9.955, {-2.0, 6.0}, 0.02, 0.0013};
+  const double q[6] = {7.2, 4.1, 0.7, -1.9, 0.2, 0.3};
+  Eigen::Vector2d r;
+  Eigen::Matrix<double, 2, 6> J;
+  ScanTwistFullResidual(m, q, 10.0, T_vehicle_lidar, &r, &J);
+  const double step[6] = {1e-6, 1e-6, 1e-7, 1e-5, 1e-5, 1e-5};
+  for (int k = 0; k < 6; ++k) {
+    double qp[6], qm[6];
+    for (int j = 0; j < 6; ++j) qp[j] = qm[j] = q[j];
+    qp[k] += step[k];
+    qm[k] -= step[k];
+    Eigen::Vector2d rp, rm;
+    ScanTwistFullResidual(m, qp, 10.0, T_vehicle_lidar, &rp, nullptr);
+    ScanTwistFullResidual(m, qm, 10.0, T_vehicle_lidar, &rm, nullptr);
+    const Eigen::Vector2d numeric = (rp - rm) / (2.0 * step[k]);
+    EXPECT_LT((J.col(k) - numeric).norm(), 1e-4 * std::max(1.0, numeric.norm())) << "column " << k;
+  }
+}
+
+TEST(ScanTwistTest, RecoversTheTwistOfAReversingScanFromNoVelocity) {
+  // A vehicle backing at 2 m/s, as after a blind stretch: every reflector of
+  // the hall is matched, the de-skew starts from zero velocity (a track that
+  // knows none), and the scan's own twist must come out of the fit.
+  for (const Eigen::Vector3d& twist :
+       {Eigen::Vector3d(-2.0, 0.0, 0.0), Eigen::Vector3d(-1.5, 0.0, 0.4), Eigen::Vector3d(2.6, 0.0, -0.3)}) {
+    const Pose2 T_vehicle_lidar(0.3, 0.0, 0.0);
+    Pose2 T_end;
+    double t_end = 0.0;
+    const std::vector<TimedMatch> m = TurningScanMatches(twist, T_vehicle_lidar, &T_end, &t_end);
+    ASSERT_GE(m.size(), 8u);
+    ScanTwistFit fit;
+    ASSERT_TRUE(EstimateScanTwist(m.data(), static_cast<int>(m.size()), t_end, Eigen::Vector3d::Zero(),
+                                  Eigen::Vector3d(2.0, 2.0, 1.0), Pose2(T_end.x + 0.05, T_end.y - 0.03, T_end.theta),
+                                  T_vehicle_lidar, &fit));
+    std::printf("twist %.1f,%.1f,%.1f: estimated %.3f,%.3f,%.3f (speed sigma %.3f), position error %.2f mm, rms %.2f mm\n",
+                twist.x(), twist.y(), twist.z(), fit.twist.x(), fit.twist.y(), fit.twist.z(),
+                std::sqrt(fit.twist_cov(0, 0) + fit.twist_cov(1, 1)),
+                1e3 * (fit.T_map_lidar.translation() - T_end.translation()).norm(), 1e3 * fit.rms);
+    // Exact scans, but the extractor's centres of a moving scan are a few mm off (measured
+    // rms 2.4-12.5 mm, twist within 0.05 m/s and 0.02 rad/s, position 0.8 mm). Margins about 2x.
+    EXPECT_LT((fit.twist - twist).head<2>().norm(), 0.1);
+    EXPECT_NEAR(fit.twist.z(), twist.z(), 0.05);
+    EXPECT_LT((fit.T_map_lidar.translation() - T_end.translation()).norm(), 0.002);
+    EXPECT_LT(fit.rms, 0.025);
+  }
+}
+
 TEST(ScanTwistTest, RefusesUnobservableInput) {
   std::vector<TimedMatch> same_time = {{{1, 0}, 1.0, {1, 0}}, {{0, 1}, 1.0, {0, 1}}, {{-1, 0}, 1.0, {-1, 0}}};
   ScanTwistResult r;
@@ -128,6 +177,13 @@ TEST(ScanTwistTest, RefusesUnobservableInput) {
                                    Pose2(), &r));
   EXPECT_FALSE(EstimateScanYawRate(same_time.data(), 2, 1.0, 1.0, 0.0, Eigen::Vector3d::Zero(), Pose2(),
                                    Pose2(), &r));
+  ScanTwistFit fit;
+  EXPECT_FALSE(EstimateScanTwist(no_sigma.data(), 3, 1.0, Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones(),
+                                 Pose2(), Pose2(), &fit));
+  EXPECT_FALSE(EstimateScanTwist(same_time.data(), 2, 1.0, Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones(),
+                                 Pose2(), Pose2(), &fit));
+  EXPECT_FALSE(EstimateScanTwist(same_time.data(), 3, 1.0, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+                                 Pose2(), Pose2(), &fit));
 }
 
 }  // namespace

@@ -37,6 +37,10 @@ class MotionModel {
   // poses measure it again: a vehicle that lost its track still moves.
   void Reset(bool carry_velocity = false);
   void AddPose(double stamp, const Pose2& T_map_vehicle);
+  // The twist one scan measured of itself (ScanTwistFit), carried as a
+  // Reset(true)'s until two poses measure it: the first fix after a blind
+  // stretch knows it without a second fix.
+  void SeedTwist(double stamp, const Eigen::Vector3d& twist_vehicle);
   void AddOdometry(const OdomSample& sample);
 
   bool has_pose() const { return num_poses_ > 0; }

@@ -49,6 +49,33 @@ void ScanTwistResidual(const TimedMatch& m, const double* q, double t_end, doubl
                        const Eigen::Vector3d& twist, const Pose2& T_vehicle_lidar, Eigen::Vector2d* residual,
                        Eigen::Matrix<double, 2, 5>* jacobian);
 
+// What a scan's own matches say of its pose and its whole twist.
+struct ScanTwistFit {
+  Pose2 T_map_lidar;                                   // at t_end
+  Eigen::Vector3d twist = Eigen::Vector3d::Zero();     // vx, vy (m/s, vehicle frame), omega (rad/s)
+  Eigen::Matrix3d twist_cov = Eigen::Matrix3d::Zero();  // of twist
+  Eigen::Matrix3d pose_cov = Eigen::Matrix3d::Zero();   // of (x, y, theta) of T_map_lidar, twist free
+  double rms = 0.0;                                    // m, of the point residuals after the fit
+};
+
+// A vehicle that re-acquires its track knows no velocity, yet it moves: at
+// 2 m/s it travels 0.1 m in one revolution, and reflectors on both sides of
+// the scan's seam (beam 0 behind the vehicle, where a reversing vehicle
+// sees the area it backs into) are then 0.1 m inconsistent. Gauss-Newton
+// over (x, y, theta of T_map_lidar at t_end, vx, vy, omega held over the
+// scan) on the whitened point residuals, as EstimateScanYawRate; the twist
+// has a prior about twist_prior with per-component prior_sigma (keeps it
+// bounded where the matches bunch in time: read twist_cov to see how much the
+// scan itself said). Needs 3 matches; false when a step fails.
+bool EstimateScanTwist(const TimedMatch* matches, int count, double t_end, const Eigen::Vector3d& twist_prior,
+                       const Eigen::Vector3d& prior_sigma, const Pose2& T_map_lidar_guess,
+                       const Pose2& T_vehicle_lidar, ScanTwistFit* fit);
+
+// The whitened residual of one match at q = (x, y, theta, vx, vy, omega) and
+// its Jacobian (may be null); exposed for the numeric test.
+void ScanTwistFullResidual(const TimedMatch& m, const double* q, double t_end, const Pose2& T_vehicle_lidar,
+                           Eigen::Vector2d* residual, Eigen::Matrix<double, 2, 6>* jacobian);
+
 }  // namespace reflo
 
 #endif  // REFLO_CORE_SCAN_TWIST_H_
