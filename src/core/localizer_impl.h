@@ -90,6 +90,8 @@ class LocalizerImpl final : public Localizer {
   // used by kRedeskewYawRate, or a yaw acceleration over this is seen or
   // modelled, rad/s^2.
   static constexpr double kRedeskewYawAccel = 1.0;
+  // ... and always while turning faster than this, rad/s.
+  static constexpr double kTurningYawRate = 0.1;
   // The predicted yaw rate's error without acceleration (rad/s), and its lag
   // behind a changing one (s); the floor of the scan's own yaw-rate sigma (rad/s).
   static constexpr double kUsedYawRateSigma = 0.02;
@@ -141,10 +143,9 @@ class LocalizerImpl final : public Localizer {
 
   // Without odometry the de-skew twist comes from fixes before this scan and
   // lags a yaw-rate ramp by about 0.1 s: 0.5 rad/s at a corner entry, which
-  // turns the scan's first beams by 1 deg. Where the fix just made says the yaw
-  // rate changed (its heading against the last fix, or the change since the
-  // history's twist), the yaw rate is estimated from this scan's own matches
-  // (EstimateScanYawRate) and the scan de-skewed with it and solved again.
+  // turns the scan's first beams by 1 deg. The yaw rate is estimated from this
+  // scan's own matches (EstimateScanYawRate), weighed against the one used,
+  // and where they differ the scan is de-skewed with it and solved again.
   bool RedeskewFromFix(double stamp, double dt, const Pose2& T_pred, const Eigen::Vector3d& used,
                        Pose2* T_map_vehicle);
 

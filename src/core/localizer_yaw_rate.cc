@@ -32,11 +32,9 @@ void LocalizerImpl::DeskewWith(double stamp, const Eigen::Vector3d& twist) {
 // Without odometry the de-skew twist comes from fixes before this scan and
 // lags a yaw-rate ramp by about 0.1 s: 0.5 rad/s at a corner entry, which
 // turns the scan's first beams by 1 deg; at a ramp's end it overshoots. So
-// where the fix or the model shows the yaw rate changing, the yaw rate is
-// also estimated from the scan's own matches (EstimateScanYawRate), weighed
-// against the one used, and where they differ the scan is de-skewed with it
-// and solved again. (Estimated only where the fix itself showed a change, a
-// ramp's end was missed: turn_ramps heading max 0.335 deg.)
+// the yaw rate is also estimated from the scan's own matches
+// (EstimateScanYawRate), weighed against the one used, and where they differ
+// the scan is de-skewed with it and solved again.
 // False when that yaw rate contradicts the fix and the scan cannot be solved
 // with it: the fix is bent and must not be reported.
 bool LocalizerImpl::RedeskewFromFix(double stamp, double dt, const Pose2& T_pred, const Eigen::Vector3d& used,
@@ -52,10 +50,15 @@ bool LocalizerImpl::RedeskewFromFix(double stamp, double dt, const Pose2& T_pred
   const double yaw_accel = motion_.HistoryTwistAt(&previous, &t_previous) && t_mid - t_previous > 0.02
                                ? (between - previous.z()) / (t_mid - t_previous)
                                : 0.0;
-  // Where neither the fix nor the model shows the yaw rate changing, the
-  // scan's own is not worth its cost (in a steady scan, twice the step's).
-  if (std::abs(between - used.z()) < kRedeskewYawRate && std::abs(yaw_accel) < kRedeskewYawAccel &&
-      std::abs(motion_.yaw_accel()) < kRedeskewYawAccel) {
+  // Driving straight and steadily, the scan's own yaw rate is not worth its
+  // cost (twice the step's) unless the fix or the model shows the rate
+  // changing. In a turn, or after a dropped scan, it is always estimated: the
+  // heading of a scan de-skewed with the old rate agrees with that rate, so
+  // neither shows a ramp-out that began within the scan (turn_ramps seed 1:
+  // the rate used 0.11 rad/s off, heading 0.26 deg off).
+  const bool after_drop = dt > 1.5 * kScanPeriod;
+  if (!after_drop && std::abs(used.z()) < kTurningYawRate && std::abs(between - used.z()) < kRedeskewYawRate &&
+      std::abs(yaw_accel) < kRedeskewYawAccel && std::abs(motion_.yaw_accel()) < kRedeskewYawAccel) {
     return true;
   }
   timed_.clear();
@@ -73,13 +76,34 @@ bool LocalizerImpl::RedeskewFromFix(double stamp, double dt, const Pose2& T_pred
       !(scan_twist.sigma_yaw_rate <= kMaxScanYawRateSigma)) {
     return true;
   }
+  // The fitted yaw acceleration lags a ramp's end by the fit's span: the scan
+  // may already turn steadily, so a steady turn is tried too (turn_ramps seed
+  // 3: -4.0 rad/s^2 kept after the ramp ended, the scan's rate 0.1 rad/s over,
+  // heading 0.25 deg off).
+  ScanTwistResult steady;
+  if (std::abs(motion_.yaw_accel()) >= kRedeskewYawAccel &&
+      EstimateScanYawRate(timed_.data(), static_cast<int>(timed_.size()), stamp, t_ref, 0.0, used,
+                          *T_map_vehicle * T_vehicle_lidar_, T_vehicle_lidar_, &steady) &&
+      steady.sigma_yaw_rate <= kMaxScanYawRateSigma) {
+    // One scan hardly tells the two apart (chi2 within 1 of each other at a
+    // ramp's end): they are weighed by their likelihoods.
+    const double p_steady = 1.0 / (1.0 + std::exp(0.5 * (steady.chi2 - scan_twist.chi2)));
+    scan_twist.yaw_rate += p_steady * (steady.yaw_rate - scan_twist.yaw_rate);
+    scan_twist.yaw_accel += p_steady * (steady.yaw_accel - scan_twist.yaw_accel);
+    if (p_steady > 0.5) scan_twist.T_map_lidar = steady.T_map_lidar;
+  }
   // ... weighed against the one used, whose error grows with the yaw
   // acceleration (it lags by about 0.1 s). The scan's is biased by a few
   // 0.01 rad/s (centres of a turning scan), so its sigma has a floor: in a
   // steady turn the one used wins (uturn_survey: -0.82..-0.94 rad/s from the
   // scans where -0.80 was true and used).
   const double accel_seen = std::max(std::abs(motion_.yaw_accel()), std::abs(yaw_accel));
-  const double var_used = kUsedYawRateSigma * kUsedYawRateSigma + std::pow(kYawRateLag * accel_seen, 2);
+  // And it is as old as the last fix: after dropped scans a ramp may have
+  // begun unseen (turn_ramps seed 2: two drops at a ramp's end, the rate used
+  // 0.11 rad/s off, the scan's own weighed at 0.2, heading 0.25 deg off).
+  const double unseen = options_.motion.sigma_yaw_accel * std::max(0.0, t_ref - motion_.last_stamp());
+  const double var_used =
+      kUsedYawRateSigma * kUsedYawRateSigma + std::pow(kYawRateLag * accel_seen, 2) + unseen * unseen;
   const double var_scan = std::pow(std::max(scan_twist.sigma_yaw_rate, kScanYawRateSigmaFloor), 2);
   // A scan that plainly contradicts the yaw rate used (a ramp starting or
   // ending between two fixes) is believed alone.
@@ -88,7 +112,15 @@ bool LocalizerImpl::RedeskewFromFix(double stamp, double dt, const Pose2& T_pred
                             ? 1.0
                             : var_used / (var_used + var_scan);
   const double yaw_rate = used.z() + w_scan * (scan_twist.yaw_rate - used.z());
-  const double accel = w_scan * scan_twist.yaw_accel + (1.0 - w_scan) * motion_.yaw_accel();
+  double accel = w_scan * scan_twist.yaw_accel + (1.0 - w_scan) * motion_.yaw_accel();
+  // A ramp's onset: the model has no yaw acceleration yet, and one scan hardly
+  // shows its own (prior-bound), but the rate the scan shows against the one
+  // of the interval before does (turn_ramps seed 2: -4.7 rad/s^2 true, 0 used,
+  // the scan de-skewed with a constant rate and its heading 0.22 deg off).
+  if (std::abs(motion_.yaw_accel()) < kRedeskewYawAccel &&
+      std::abs(innovation) > kYawRateGate * std::sqrt(var_scan)) {
+    accel = (yaw_rate - used.z()) / dt;
+  }
   if (std::abs(yaw_rate - used.z()) < kRedeskewYawRate) return true;
   DeskewVarying(stamp, Eigen::Vector3d(used.x(), used.y(), yaw_rate), t_ref,
                 Eigen::Vector3d(0.0, 0.0, accel));

@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 
 #include "reflo/core/motion_model.h"
@@ -80,7 +81,9 @@ bool EstimateScanYawRate(const TimedMatch* matches, int count, double t_end, dou
                          const Pose2& T_vehicle_lidar, ScanTwistResult* result) {
   const double accel_prior = std::isfinite(yaw_accel) ? yaw_accel : 0.0;
   // The prior's weight in the whitened residuals' units.
-  const double w_prior = 1.0 / (kYawAccelPriorSigma * kYawAccelPriorSigma);
+  // A fitted acceleration may be stale (a ramp that ended): its prior is as uncertain as it is large.
+  const double accel_sigma = std::max(kYawAccelPriorSigma, std::abs(accel_prior));
+  const double w_prior = 1.0 / (accel_sigma * accel_sigma);
   if (matches == nullptr || count < 3 || !T_map_lidar_guess.allFinite() || !twist_guess.allFinite()) {
     return false;
   }
@@ -92,15 +95,18 @@ bool EstimateScanYawRate(const TimedMatch* matches, int count, double t_end, dou
   Eigen::Vector2d e;
   Eigen::Matrix<double, 2, kParams> J;
   Normal H;
+  double chi2 = 0.0;
   for (int it = 0; it <= kIterations; ++it) {
     H.setZero();
     Params g = Params::Zero();
     H(4, 4) = w_prior;
     g(4) = w_prior * (q(4) - accel_prior);
+    chi2 = 0.0;
     for (int i = 0; i < count; ++i) {
       ScanTwistResidual(matches[i], q.data(), t_end, t_ref, twist_guess, T_vehicle_lidar, &e, &J);
       H += J.transpose() * J;
       g += J.transpose() * e;
+      chi2 += e.squaredNorm();
     }
     if (it == kIterations) break;
     const Eigen::LDLT<Normal> ldlt(H);
@@ -115,6 +121,7 @@ bool EstimateScanYawRate(const TimedMatch* matches, int count, double t_end, dou
   result->yaw_rate = q(3);
   result->sigma_yaw_rate = std::sqrt(cov(3, 3));
   result->yaw_accel = q(4);
+  result->chi2 = chi2;
   return true;
 }
 

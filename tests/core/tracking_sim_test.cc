@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "reflo/core/localizer.h"
 #include "reflo/sim/scan_simulator.h"
@@ -22,6 +23,9 @@ struct TrackStats {
   int in_view_localized = 0;  // ... of them status 1-3
   int localized = 0, false_confidence = 0, unexplained = 0;
   double sum_pos = 0, max_pos = 0, max_head = 0;
+  // Lock after a blind stretch (>= 0.5 s with fewer than 3 in view): from the
+  // first scan with 3 or more in view to the first localized one, s.
+  std::vector<double> relock;
   double mean_pos() const { return localized ? sum_pos / localized : 0.0; }
   double share() const { return in_view ? static_cast<double>(in_view_localized) / in_view : 0.0; }
 };
@@ -44,6 +48,7 @@ TrackStats Drive(const std::string& name, uint64_t seed, bool odometry) {
   Scan scan;
   PoseRecord truth;
   bool locked = false;
+  double blind_since = -1.0, relock_from = -1.0;
   while (simulator.Next(&scan, &truth)) {
     while (next_odom < odom.size() && odom[next_odom].stamp <= scan.EndTime())
       (*loc)->AddOdometry(odom[next_odom++]);
@@ -54,6 +59,14 @@ TrackStats Drive(const std::string& name, uint64_t seed, bool odometry) {
     if (truth.matched >= 3) {
       ++st.in_view;
       st.in_view_localized += ok;
+      if (blind_since >= 0.0 && r.stamp - blind_since >= 0.5 && relock_from < 0.0) relock_from = r.stamp;
+      blind_since = -1.0;
+    } else if (blind_since < 0.0) {
+      blind_since = r.stamp;
+    }
+    if (relock_from >= 0.0 && ok) {
+      st.relock.push_back(r.stamp - relock_from);
+      relock_from = -1.0;
     }
     locked = locked || ok;
     if (locked && (r.status == NavStatus::kMismatch || r.status == NavStatus::kFailure)) ++st.lost_after_lock;
@@ -75,8 +88,9 @@ TrackStats Drive(const std::string& name, uint64_t seed, bool odometry) {
 }
 
 TEST(TrackingSimTest, TurnRampsWithoutOdometryNeverLosesLock) {
-  // Measured (seeds 1, 2): 0 status 4/5, mean 2.17 / 2.25 mm, max 8.7 / 10.3 mm,
-  // heading max 0.205 / 0.252 deg. Margins: the 4 mm and 15 mm; heading 1.5x.
+  // Measured (seeds 1, 2): 0 status 4/5, mean 2.10 / 2.18 mm, max 8.9 / 9.4 mm,
+  // heading max 0.167 / 0.189 deg (0.204 / 0.250 before every turning scan's own
+  // yaw rate was estimated). Margins: the 4 mm and 15 mm; heading 1.3x.
   for (uint64_t seed : {1, 2}) {
     const TrackStats st = Drive("turn_ramps", seed, false);
     EXPECT_EQ(st.lost_after_lock, 0) << seed;
@@ -84,7 +98,7 @@ TEST(TrackingSimTest, TurnRampsWithoutOdometryNeverLosesLock) {
     EXPECT_EQ(st.unexplained, 0) << seed;
     EXPECT_LT(st.mean_pos(), 0.004) << seed;
     EXPECT_LT(st.max_pos, 0.015) << seed;
-    EXPECT_LT(st.max_head, DegToRad(0.38)) << seed;
+    EXPECT_LT(st.max_head, DegToRad(0.25)) << seed;
   }
 }
 
@@ -109,6 +123,17 @@ TEST(TrackingSimTest, CorridorExitKeepsConfidenceHonest) {
   EXPECT_GT(odom.share(), 0.94);
   const TrackStats seed3 = Drive("corridor_exit", 3, false);
   EXPECT_EQ(seed3.false_confidence, 0);
+}
+
+TEST(TrackingSimTest, BackingOutOfTheRecoveryCorridorRelocksWithItsOwnTwist) {
+  // Backing out at 2 m/s after a blind stretch, the reflectors seen lie on
+  // both sides of the scan's seam. Measured (seed 1): lock 1.70 s after the
+  // first scan with 3 in view, all 10 episodes (2.35 s de-skewed with the
+  // stale zero velocity). Margin: 0.3 s.
+  const TrackStats st = Drive("recovery", 1, false);
+  EXPECT_EQ(st.false_confidence, 0);
+  ASSERT_EQ(st.relock.size(), 10u);
+  for (double t : st.relock) EXPECT_LT(t, 2.0);
 }
 
 }  // namespace

@@ -28,6 +28,7 @@ struct ScanTwistResult {
   double yaw_rate = 0.0;        // rad/s, vehicle
   double sigma_yaw_rate = 0.0;  // rad/s, 1-sigma from the matches' sigmas
   double yaw_accel = 0.0;       // rad/s^2, within the scan
+  double chi2 = 0.0;            // sum of the squared whitened residuals of the matches (no prior)
 };
 
 // Gauss-Newton over (x, y, theta of T_map_lidar at t_end, yaw rate at t_ref,
