@@ -111,15 +111,24 @@ bool LocalizerImpl::RedeskewFromFix(double stamp, double dt, const Pose2& T_pred
   const double w_scan = innovation * innovation > kYawRateGate * kYawRateGate * (var_used + var_scan)
                             ? 1.0
                             : var_used / (var_used + var_scan);
-  const double yaw_rate = used.z() + w_scan * (scan_twist.yaw_rate - used.z());
+  double yaw_rate = used.z() + w_scan * (scan_twist.yaw_rate - used.z());
   double accel = w_scan * scan_twist.yaw_accel + (1.0 - w_scan) * motion_.yaw_accel();
   // A ramp's onset: the model has no yaw acceleration yet, and one scan hardly
   // shows its own (prior-bound), but the rate the scan shows against the one
   // of the interval before does (turn_ramps seed 2: -4.7 rad/s^2 true, 0 used,
-  // the scan de-skewed with a constant rate and its heading 0.22 deg off).
+  // the scan de-skewed with a constant rate and its heading 0.22 deg off). A
+  // step in the rate looks the same, so the ramp is weighed against a rate
+  // held over the scan by their likelihoods.
+  ScanTwistResult ramp;
   if (std::abs(motion_.yaw_accel()) < kRedeskewYawAccel &&
-      std::abs(innovation) > kYawRateGate * std::sqrt(var_scan)) {
-    accel = (yaw_rate - used.z()) / dt;
+      std::abs(innovation) > kYawRateGate * std::sqrt(var_scan) &&
+      EstimateScanYawRate(timed_.data(), static_cast<int>(timed_.size()), stamp, t_ref,
+                          (scan_twist.yaw_rate - used.z()) / dt, used, scan_twist.T_map_lidar, T_vehicle_lidar_,
+                          &ramp) &&
+      ramp.sigma_yaw_rate <= kMaxScanYawRateSigma) {
+    const double p_ramp = 1.0 / (1.0 + std::exp(0.5 * (ramp.chi2 - scan_twist.chi2)));
+    yaw_rate += w_scan * p_ramp * (ramp.yaw_rate - scan_twist.yaw_rate);
+    accel += w_scan * p_ramp * (ramp.yaw_accel - scan_twist.yaw_accel);
   }
   if (std::abs(yaw_rate - used.z()) < kRedeskewYawRate) return true;
   DeskewVarying(stamp, Eigen::Vector3d(used.x(), used.y(), yaw_rate), t_ref,

@@ -16,12 +16,22 @@ namespace {
 constexpr double kYawAccelPriorSigma = 0.5;
 constexpr int kIterations = 4;
 constexpr int kParams = 5;  // x, y, theta (T_map_lidar at t_end), yaw rate at t_ref, yaw acceleration
-// Central-difference steps of the yaw rate and acceleration (rad/s, rad/s^2).
+// Forward-difference steps of the yaw rate and acceleration (rad/s, rad/s^2).
 constexpr double kStep[kParams] = {0.0, 0.0, 0.0, 1e-5, 1e-4};
 using Params = Eigen::Matrix<double, kParams, 1>;
 using Normal = Eigen::Matrix<double, kParams, kParams>;
-// Central-difference step of the whole twist (m/s and rad/s).
+// Forward-difference step of the whole twist (m/s and rad/s).
 constexpr double kTwistStep = 1e-5;
+
+// A Gauss-Newton step too small to matter (0.01 mm, 1 urad, 1e-4 rad/s or
+// m/s, 0.01 rad/s^2): the next linearization is the last, for the covariance.
+bool Converged(const double* step, int n) {
+  const double limit[6] = {1e-5, 1e-5, 1e-6, 1e-4, n == 5 ? 1e-2 : 1e-4, 1e-4};
+  for (int k = 0; k < n; ++k) {
+    if (std::abs(step[k]) > limit[k]) return false;
+  }
+  return true;
+}
 
 // p_lidar de-skewed to t_end with the yaw rate at the middle of its interval.
 Eigen::Vector2d DeskewedToEnd(const TimedMatch& m, double yaw_rate, double yaw_accel, double t_end,
@@ -57,7 +67,9 @@ void ScanTwistResidual(const TimedMatch& m, const double* q, double t_end, doubl
   *residual = Whitened(m, p_end, q, &W, &d_theta);
   if (jacobian == nullptr) return;
   // x, y, theta move the map point only: exact. The yaw rate and acceleration
-  // bend p_end (and turn the whitening with it): central differences.
+  // bend p_end (and turn the whitening with it): forward differences (the
+  // residual is nearly linear in them over a 50 ms scan; central ones cost a
+  // third of a turning scan's step).
   const double c = std::cos(q[2]), s = std::sin(q[2]);
   Eigen::Matrix2d Rt;
   Rt << c, s, -s, c;
@@ -65,14 +77,11 @@ void ScanTwistResidual(const TimedMatch& m, const double* q, double t_end, doubl
   jacobian->col(2) = W * d_theta;
   Eigen::Matrix2d W_unused;
   for (int k = 3; k < 5; ++k) {
-    double qp[5] = {q[0], q[1], q[2], q[3], q[4]}, qm[5] = {q[0], q[1], q[2], q[3], q[4]};
+    double qp[5] = {q[0], q[1], q[2], q[3], q[4]};
     qp[k] += kStep[k];
-    qm[k] -= kStep[k];
     const Eigen::Vector2d rp =
         Whitened(m, DeskewedToEnd(m, qp[3], qp[4], t_end, t_ref, twist, T_vehicle_lidar), qp, &W_unused, nullptr);
-    const Eigen::Vector2d rm =
-        Whitened(m, DeskewedToEnd(m, qm[3], qm[4], t_end, t_ref, twist, T_vehicle_lidar), qm, &W_unused, nullptr);
-    jacobian->col(k) = (rp - rm) / (2.0 * kStep[k]);
+    jacobian->col(k) = (rp - *residual) / kStep[k];
   }
 }
 
@@ -96,6 +105,7 @@ bool EstimateScanYawRate(const TimedMatch* matches, int count, double t_end, dou
   Eigen::Matrix<double, 2, kParams> J;
   Normal H;
   double chi2 = 0.0;
+  bool converged = false;
   for (int it = 0; it <= kIterations; ++it) {
     H.setZero();
     Params g = Params::Zero();
@@ -108,12 +118,13 @@ bool EstimateScanYawRate(const TimedMatch* matches, int count, double t_end, dou
       g += J.transpose() * e;
       chi2 += e.squaredNorm();
     }
-    if (it == kIterations) break;
+    if (it == kIterations || converged) break;
     const Eigen::LDLT<Normal> ldlt(H);
     if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return false;
     const Params step = -ldlt.solve(g);
     if (!step.allFinite()) return false;
     q += step;
+    converged = Converged(step.data(), kParams);
   }
   const Normal cov = H.inverse();
   if (!cov.allFinite() || !(cov(3, 3) > 0.0) || !q.allFinite()) return false;
@@ -133,7 +144,7 @@ void ScanTwistFullResidual(const TimedMatch& m, const double* q, double t_end, c
   Eigen::Vector2d d_theta;
   *residual = Whitened(m, p_end, q, &W, &d_theta);
   if (jacobian == nullptr) return;
-  // As ScanTwistResidual: the pose exactly, the twist (which bends p_end) by central differences.
+  // As ScanTwistResidual: the pose exactly, the twist (which bends p_end) by forward differences.
   const double c = std::cos(q[2]), s = std::sin(q[2]);
   Eigen::Matrix2d Rt;
   Rt << c, s, -s, c;
@@ -141,16 +152,12 @@ void ScanTwistFullResidual(const TimedMatch& m, const double* q, double t_end, c
   jacobian->col(2) = W * d_theta;
   Eigen::Matrix2d W_unused;
   for (int k = 3; k < 6; ++k) {
-    double qp[6] = {q[0], q[1], q[2], q[3], q[4], q[5]}, qm[6] = {q[0], q[1], q[2], q[3], q[4], q[5]};
+    double qp[6] = {q[0], q[1], q[2], q[3], q[4], q[5]};
     qp[k] += kTwistStep;
-    qm[k] -= kTwistStep;
     const Eigen::Vector2d rp = Whitened(
         m, DeskewToEnd(m.p_lidar, m.time, t_end, Eigen::Vector3d(qp[3], qp[4], qp[5]), T_vehicle_lidar), qp,
         &W_unused, nullptr);
-    const Eigen::Vector2d rm = Whitened(
-        m, DeskewToEnd(m.p_lidar, m.time, t_end, Eigen::Vector3d(qm[3], qm[4], qm[5]), T_vehicle_lidar), qm,
-        &W_unused, nullptr);
-    jacobian->col(k) = (rp - rm) / (2.0 * kTwistStep);
+    jacobian->col(k) = (rp - *residual) / kTwistStep;
   }
 }
 
@@ -172,6 +179,7 @@ bool EstimateScanTwist(const TimedMatch* matches, int count, double t_end, const
   Eigen::Vector2d e;
   Eigen::Matrix<double, 2, 6> J;
   Normal6 H;
+  bool converged = false;
   for (int it = 0; it <= kIterations; ++it) {
     H.setZero();
     Params6 g = Params6::Zero();
@@ -184,12 +192,13 @@ bool EstimateScanTwist(const TimedMatch* matches, int count, double t_end, const
       H += J.transpose() * J;
       g += J.transpose() * e;
     }
-    if (it == kIterations) break;
+    if (it == kIterations || converged) break;
     const Eigen::LDLT<Normal6> ldlt(H);
     if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return false;
     const Params6 step = -ldlt.solve(g);
     if (!step.allFinite()) return false;
     q += step;
+    converged = Converged(step.data(), 6);
   }
   const Normal6 cov = H.inverse();
   if (!cov.allFinite() || !q.allFinite()) return false;

@@ -11,6 +11,7 @@
 #include "reflo/core/initializer.h"
 #include "reflo/core/localizer.h"
 #include "reflo/core/matcher.h"
+#include "reflo/core/motion_model.h"
 #include "reflo/core/pose_solver.h"
 #include "reflo/core/reflector_extractor.h"
 
@@ -116,6 +117,44 @@ void BM_WholeStep(benchmark::State& state) {
   state.counters["localized_share"] = n ? static_cast<double>(localized) / n : 0.0;
 }
 BENCHMARK(BM_WholeStep)->Arg(100)->Arg(10000)->ArgNames({"map"});
+
+// A steady 1 rad/s turn at 2.6 m/s around the origin (radius 2.6 m) through
+// the 100-reflector map, LiDAR only: what a turning scan costs (while turning,
+// every scan also estimates its own yaw rate). 126 scans, one revolution; the
+// pose is set again at each lap.
+void BM_WholeStepTurning(benchmark::State& state) {
+  const ReflectorMap map = MakeMap(100, 1);
+  const Eigen::Vector3d twist(2.6, 0.0, 1.0);
+  const Pose2 start(0.0, -2.6, 0.0);
+  testing::SyntheticScanner scanner;
+  scanner.range_sigma = 0.003;
+  std::mt19937 rng(3);
+  std::vector<Scan> scans;
+  std::vector<Pose2> starts;
+  for (int i = 0; i < 126; ++i) {
+    starts.push_back(start * ExpSE2(twist, 0.05 * i));
+    scans.push_back(testing::MakeScan(scanner, map, starts.back(), twist, 0.05 * i, &rng));
+  }
+  auto loc = std::move(*Localizer::Create({}, map, nullptr, Pose2()));
+  int i = 0, localized = 0, n = 0;
+  double lap_start = 0.0;
+  for (auto _ : state) {
+    const int k = i++ % static_cast<int>(scans.size());
+    if (k == 0) {
+      state.PauseTiming();
+      lap_start = 1000.0 * (i / static_cast<int>(scans.size()));
+      for (Scan& s : scans) s.stamp = lap_start + 0.05 * (&s - scans.data());
+      loc->SetPose(starts[0] * ExpSE2(twist, -0.05 + scans[0].EndTime() - scans[0].stamp), lap_start - 0.05 +
+                   scans[0].EndTime() - scans[0].stamp);
+      state.ResumeTiming();
+    }
+    const LocalizationResult& r = loc->Process(scans[k]);
+    localized += IsLocalized(r.status);
+    ++n;
+  }
+  state.counters["localized_share"] = n ? static_cast<double>(localized) / n : 0.0;
+}
+BENCHMARK(BM_WholeStepTurning);
 
 void BM_GlobalInit300(benchmark::State& state) {
   // 300 reflectors at random over a 60 x 40 m hall; the LiDAR sees those within 15 m.
