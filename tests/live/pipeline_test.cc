@@ -312,7 +312,7 @@ class NullSinks : public PipelineSinks {
 // One hour of scans at 20 Hz (72,000) through the pipeline and the real
 // localizer, far faster than real time: resident memory must stay flat.
 TEST(LivePipelineMemoryTest, AnHourOfScansKeepsResidentMemoryFlat) {
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(REFLO_SANITIZE_BUILD) || defined(__SANITIZE_ADDRESS__)  // the latter: gcc alone
   GTEST_SKIP() << "ASan's quarantine keeps freed memory resident: RSS says nothing here";
 #endif
   sim::ScenarioParams params;
