@@ -55,9 +55,8 @@ std::function<std::string(const YAML::Node&)> Scalar(std::function<std::string(c
 }
 
 Field D(const std::string& s, const std::string& k, double* p) {
-  Field f{s, k, Scalar([p](const std::string& t) { return ParseDouble(t, p); }), [p] { return FormatDouble(*p); }};
-  f.type = "number";
-  return f;
+  return Field{s, k, Scalar([p](const std::string& t) { return ParseDouble(t, p); }),
+               [p] { return FormatDouble(*p); }, "number"};
 }
 
 // Decimal, or hex with 0x (CAN IDs); within [lo, hi].
@@ -86,8 +85,7 @@ Field I(const std::string& s, const std::string& k, int* p) {
                  if (e.empty()) *p = static_cast<int>(v);
                  return e;
                }),
-               [p] { return std::to_string(*p); }};
-  f.type = "integer";
+               [p] { return std::to_string(*p); }, "integer"};
   return f;
 }
 
@@ -105,8 +103,7 @@ Field Id(const std::string& s, const std::string& k, uint32_t* p) {
                  char buf[16];
                  std::snprintf(buf, sizeof(buf), "0x%X", *p);
                  return std::string(buf);
-               }};
-  f.type = "CAN ID (0..0x7FF)";
+               }, "CAN ID (0..0x7FF)"};
   return f;
 }
 
@@ -121,8 +118,7 @@ Field B(const std::string& s, const std::string& k, bool* p) {
                  }
                  return "";
                }),
-               [p] { return std::string(*p ? "true" : "false"); }};
-  f.type = "true / false";
+               [p] { return std::string(*p ? "true" : "false"); }, "true / false"};
   return f;
 }
 
