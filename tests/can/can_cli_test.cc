@@ -1,5 +1,7 @@
 // `reflo can-decode` and the CAN flags of `reflo localize`, run as a user would.
 #include <gtest/gtest.h>
+
+#include "../reflo_cli.h"
 #include <sys/wait.h>
 
 #include <cstdio>
@@ -14,23 +16,9 @@ using testing::CanDataPath;
 using testing::ReadFile;
 using testing::TempDir;
 
-struct CliRun {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr
-};
+using reflo::testing::CliRun;
 
-CliRun Reflo(const std::string& args) {
-  CliRun r;
-  const std::string cmd = std::string(REFLO_BINARY) + " " + args + " 2>&1";
-  std::FILE* p = popen(cmd.c_str(), "r");
-  if (p == nullptr) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof(buf), p)) > 0) r.output.append(buf, n);
-  const int status = pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+CliRun Reflo(const std::string& args) { return reflo::testing::RunReflo(args); }
 
 void Write(const std::string& path, const std::string& text) {
   std::FILE* f = std::fopen(path.c_str(), "wb");

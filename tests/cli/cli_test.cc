@@ -9,25 +9,13 @@
 
 #include <gtest/gtest.h>
 
+#include "../reflo_cli.h"
+
 namespace {
 
-struct CliRun {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr together
-};
+using reflo::testing::CliRun;
 
-CliRun Reflo(const std::string& args) {
-  const std::string cmd = std::string(REFLO_BINARY) + " " + args + " 2>&1";
-  CliRun run;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return run;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) run.output.append(buf.data(), n);
-  const int status = pclose(pipe);
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return run;
-}
+CliRun Reflo(const std::string& args) { return reflo::testing::RunReflo(args); }
 
 TEST(Cli, NoCommandIsUsageError) {
   const CliRun run = Reflo("");

@@ -10,25 +10,13 @@
 
 #include <gtest/gtest.h>
 
+#include "../reflo_cli.h"
+
 namespace {
 
-struct Result {
-  int exit_code = -1;
-  std::string out;  // stdout only
-};
+using Result = reflo::testing::CliRun;
 
-Result RunReflo(const std::string& args) {
-  Result r;
-  const std::string cmd = std::string(REFLO_BINARY) + " " + args + " 2>/dev/null";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (p == nullptr) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) r.out.append(buf, n);
-  const int status = pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+Result RunReflo(const std::string& args) { return reflo::testing::RunReflo(args, /*merge_stderr=*/false); }
 
 std::vector<std::string> Lines(const std::string& text) {
   std::vector<std::string> lines;
@@ -53,8 +41,8 @@ std::vector<std::string> Cells(const std::string& row) {
 
 TEST(BenchAccuracyCliTest, OnlyAndSeedsGiveBothTablesForJustThoseRows) {
   const Result r = RunReflo("bench-accuracy --only=corridor_exit,turn_ramps --seeds=1,2");
-  ASSERT_EQ(r.exit_code, 0) << r.out;
-  const std::vector<std::string> lines = Lines(r.out);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::vector<std::string> lines = Lines(r.output);
   std::vector<std::vector<std::string>> tracking;
   int paper_rows = 0;
   bool in_tracking = false;
@@ -73,7 +61,7 @@ TEST(BenchAccuracyCliTest, OnlyAndSeedsGiveBothTablesForJustThoseRows) {
   }
   EXPECT_EQ(paper_rows, 2);
   // Per scenario: LiDAR only seed 1 and worst, with odometry seed 1 and worst.
-  ASSERT_EQ(tracking.size(), 8u) << r.out;
+  ASSERT_EQ(tracking.size(), 8u) << r.output;
   int worst = 0;
   for (const std::vector<std::string>& c : tracking) {
     ASSERT_EQ(c.size(), 10u);

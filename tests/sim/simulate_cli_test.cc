@@ -8,27 +8,15 @@
 
 #include <gtest/gtest.h>
 
+#include "../reflo_cli.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int exit_code = -1;
-  std::string output;  // stdout + stderr
-};
+using Result = reflo::testing::CliRun;
 
-Result RunReflo(const std::string& args) {
-  Result r;
-  const std::string cmd = std::string(REFLO_BINARY) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (p == nullptr) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) r.output.append(buf, n);
-  const int status = pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+Result RunReflo(const std::string& args) { return reflo::testing::RunReflo(args); }
 
 class SimulateCliTest : public ::testing::Test {
  protected:
