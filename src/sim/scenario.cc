@@ -32,6 +32,7 @@ const std::vector<std::pair<std::string, Factory>>& Factories() {
       {"recovery", [](const ScenarioParams& p) { return internal::MakeRecovery(p); }},
       {"clutter", [](const ScenarioParams& p) { return internal::MakeClutter(p); }},
       {"warehouse", [](const ScenarioParams& p) { return internal::MakeWarehouse(p); }},
+      {"soak_eight", [](const ScenarioParams& p) { return internal::MakeSoakEight(p); }},
       {"mount_turns", [](const ScenarioParams& p) { return internal::MakeMount("mount_turns", p, true); }},
       {"mount_straight",
        [](const ScenarioParams& p) { return internal::MakeMount("mount_straight", p, false); }},

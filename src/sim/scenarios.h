@@ -16,6 +16,8 @@ StatusOr<Scenario> MakeTurn(const ScenarioParams& params);
 StatusOr<Scenario> MakeRecovery(const ScenarioParams& params);
 StatusOr<Scenario> MakeClutter(const ScenarioParams& params);
 StatusOr<Scenario> MakeWarehouse(const ScenarioParams& params);
+// One closed lap of a figure of eight through the warehouse hall, for `reflo soak`.
+StatusOr<Scenario> MakeSoakEight(const ScenarioParams& params);
 StatusOr<Scenario> MakeMount(const std::string& name, const ScenarioParams& params, bool turns);
 StatusOr<Scenario> MakeSite(const ScenarioParams& params);
 // Issue 10's harder drives (scenarios_hard.cc): realistic scanner, ramped corners.

@@ -25,36 +25,41 @@ void Lap(TrajectoryBuilder* t, double a, double b, double turn_sign, double omeg
   }
 }
 
+// The warehouse hall: 60 m x 40 m, 8 pallet racks (48 m x 1.2 m) along x with
+// 3.5 m aisles, reflectors on the rack uprights and the walls.
+void AddWarehouseHall(SceneBuilder* sb) {
+  Rng layout(kLayoutSeed);
+  sb->AddPolygon({0.0, 0.0, 60.0, 0.0, 60.0, 40.0, 0.0, 40.0}, 0.5);
+  int id = 1;
+  for (int k = 0; k < 8; ++k) {
+    const double yc = 3.5 + 4.7 * k;
+    sb->AddBox(6.0, yc - 0.6, 54.0, yc + 0.6, 0.35 + 0.05 * (k % 3));
+    for (int face = -1; face <= 1; face += 2) {
+      for (int j = 0; j < 12; ++j) {
+        const double x = 6.5 + 4.0 * j + layout.Uniform(-0.15, 0.15);
+        if (layout.Uniform() < 0.08) continue;  // an upright without a reflector
+        sb->AddReflector(id++, x, yc + face * (0.6 + kMountGap));
+      }
+    }
+  }
+  for (int j = 0; j < 10; ++j) {
+    sb->AddReflector(id++, 3.0 + 6.0 * j + layout.Uniform(-0.2, 0.2), kMountGap);
+    sb->AddReflector(id++, 3.0 + 6.0 * j + layout.Uniform(-0.2, 0.2), 40.0 - kMountGap);
+  }
+  for (int j = 0; j < 6; ++j) {
+    sb->AddReflector(id++, kMountGap, 4.0 + 6.0 * j + layout.Uniform(-0.2, 0.2));
+    sb->AddReflector(id++, 60.0 - kMountGap, 4.0 + 6.0 * j + layout.Uniform(-0.2, 0.2));
+  }
+}
+
 }  // namespace
 
 StatusOr<Scenario> MakeWarehouse(const ScenarioParams& params) {
   Scenario s = BaseScenario("warehouse", params);
   SceneBuilder sb(&s);
-  Rng layout(kLayoutSeed);
   const double speed = params.speed > 0.0 ? params.speed : 1.5;
   sb.Param("speed", speed);
-  // A 60 m x 40 m hall; 8 pallet racks (48 m x 1.2 m) along x with 3.5 m aisles.
-  sb.AddPolygon({0.0, 0.0, 60.0, 0.0, 60.0, 40.0, 0.0, 40.0}, 0.5);
-  int id = 1;
-  for (int k = 0; k < 8; ++k) {
-    const double yc = 3.5 + 4.7 * k;
-    sb.AddBox(6.0, yc - 0.6, 54.0, yc + 0.6, 0.35 + 0.05 * (k % 3));
-    for (int face = -1; face <= 1; face += 2) {
-      for (int j = 0; j < 12; ++j) {
-        const double x = 6.5 + 4.0 * j + layout.Uniform(-0.15, 0.15);
-        if (layout.Uniform() < 0.08) continue;  // an upright without a reflector
-        sb.AddReflector(id++, x, yc + face * (0.6 + kMountGap));
-      }
-    }
-  }
-  for (int j = 0; j < 10; ++j) {
-    sb.AddReflector(id++, 3.0 + 6.0 * j + layout.Uniform(-0.2, 0.2), kMountGap);
-    sb.AddReflector(id++, 3.0 + 6.0 * j + layout.Uniform(-0.2, 0.2), 40.0 - kMountGap);
-  }
-  for (int j = 0; j < 6; ++j) {
-    sb.AddReflector(id++, kMountGap, 4.0 + 6.0 * j + layout.Uniform(-0.2, 0.2));
-    sb.AddReflector(id++, 60.0 - kMountGap, 4.0 + 6.0 * j + layout.Uniform(-0.2, 0.2));
-  }
+  AddWarehouseHall(&sb);
   const Eigen::Vector2d start(5.0, 5.85);
   FlagInitNear(&s, start, 9.0);
   // Serpentine through aisles 0-3 with U-turns (radius = half the aisle pitch).
@@ -75,6 +80,46 @@ StatusOr<Scenario> MakeWarehouse(const ScenarioParams& params) {
   s.description = "Warehouse: 60 m x 40 m hall, 8 pallet racks, " + std::to_string(s.map.reflectors.size()) +
                   " reflectors on rack uprights and walls in a near-regular layout; serpentine drive through "
                   "4 aisles at " + FormatNumber(speed) + " m/s with 180 deg turns.";
+  return Finish(std::move(s), b, params);
+}
+
+StatusOr<Scenario> MakeSoakEight(const ScenarioParams& params) {
+  Scenario s = BaseScenario("soak_eight", params);
+  SceneBuilder sb(&s);
+  const double speed = params.speed > 0.0 ? params.speed : 1.5;
+  sb.Param("speed", speed);
+  AddWarehouseHall(&sb);
+  // One lap of a figure of eight that starts and ends at speed at the same
+  // pose, so that `reflo soak` can drive it for days: east along aisle 0,
+  // around rack 1 to the left (aisle 1 west, back to aisle 0), east again,
+  // around rack 0 to the right (the wall aisle west, back to aisle 0). Both
+  // loops close whatever the turns' shape: their two U-turns mirror each
+  // other and their straights are equal. The straights are stretched so that
+  // the lap lasts a whole number of scans.
+  const Eigen::Vector2d start(5.0, 5.85);
+  FlagInitNear(&s, start, 9.0);
+  const double omega_left = speed / 2.35, omega_right = speed / 2.2;
+  sb.Param("omega", omega_left);
+  auto lap = [&](double straight) {
+    TrajectoryBuilder b(Pose2(start.x(), start.y(), 0.0));
+    b.Add(MotionSegment{straight / speed, speed, speed, 0.0, 0.0});
+    b.Turn(kPi, omega_left);
+    b.StraightDistance(straight);
+    b.Turn(kPi, omega_left);
+    b.StraightDistance(straight);
+    b.Turn(-kPi, omega_right);
+    b.StraightDistance(straight);
+    b.Turn(-kPi, omega_right);
+    return b;
+  };
+  const double period = 1.0 / s.scanner.rate_hz;
+  const double first = lap(50.0).duration();
+  const double stretch = (std::ceil(first / period - 1e-9) * period - first) * speed / 4.0;
+  const TrajectoryBuilder b = lap(50.0 + stretch);
+  sb.Param("lap_s", b.duration());
+  s.description = "Soak lap: the warehouse hall, a figure of eight around racks 0 and 1 at " + FormatNumber(speed) +
+                  " m/s (" + FormatNumber(b.duration()) + " s, a whole number of scans; ends where it starts, at "
+                  "speed), for `reflo soak` to drive again and again.";
   return Finish(std::move(s), b, params);
 }
 

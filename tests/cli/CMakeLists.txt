@@ -18,3 +18,7 @@ target_include_directories(cli_reason_counts_test PRIVATE ${CMAKE_SOURCE_DIR}/to
 # evaluate --truth with a plain stamp,x,y,theta file.
 reflo_add_test(cli_evaluate_truth_test SOURCES evaluate_truth_test.cc LIBS)
 add_dependencies(cli_evaluate_truth_test reflo)
+
+# reflo soak: a short drive through its own acceptance checks (the 72-hour run is tools/soak.sh).
+reflo_add_test(cli_soak_cli_test SOURCES soak_cli_test.cc LIBS)
+add_dependencies(cli_soak_cli_test reflo)

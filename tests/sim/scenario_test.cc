@@ -64,6 +64,30 @@ TEST(ScenarioTest, EveryScenarioBuildsAndProducesScans) {
   }
 }
 
+TEST(ScenarioTest, TheSoakLapEndsWhereItStartsAfterAWholeNumberOfScans) {
+  // reflo soak drives the lap again and again: its end must be its start, at
+  // the same speed and heading, and it must last a whole number of scans.
+  auto s = MakeScenario("soak_eight", {});
+  ASSERT_TRUE(s.ok()) << s.status().message();
+  const Trajectory& t = *s->trajectory;
+  const Pose2 a = t.PoseAt(t.start_time()), b = t.PoseAt(t.end_time());
+  EXPECT_LT((a.translation() - b.translation()).norm(), 1e-6);
+  EXPECT_NEAR(NormalizeAngle(a.theta - b.theta), 0.0, 1e-9);
+  EXPECT_LT((t.BodyVelocityAt(t.start_time()) - t.BodyVelocityAt(t.end_time())).norm(), 1e-9);
+  EXPECT_GT(t.BodyVelocityAt(t.start_time()).x(), 1.0);
+  const double scans = (t.end_time() - t.start_time()) * s->scanner.rate_hz;
+  EXPECT_NEAR(scans, std::round(scans), 1e-6);
+  EXPECT_EQ(ScanCount(*s), static_cast<int>(std::round(scans)));
+  // Both loops stay inside the hall (60 m x 40 m) and in their aisles.
+  for (double time = t.start_time(); time < t.end_time(); time += 0.5) {
+    const Pose2 p = t.PoseAt(time);
+    EXPECT_GT(p.x, 1.0);
+    EXPECT_LT(p.x, 59.0);
+    EXPECT_GT(p.y, 0.5);
+    EXPECT_LT(p.y, 11.5);
+  }
+}
+
 TEST(ScenarioTest, InitPositionsSeeEveryReflector) {
   for (int n = 3; n <= 5; ++n) {
     for (int position = 0; position < 9; ++position) {
