@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The README's test command: installs the dependencies, builds reflo twice
-# (Release, and AddressSanitizer + UndefinedBehaviorSanitizer) and runs the
-# whole CTest suite in both. Exits non-zero when anything fails.
+# (Release with gcc, and clang with AddressSanitizer + UndefinedBehaviorSanitizer
+# and the libFuzzer targets), runs the whole CTest suite in both, then every
+# fuzz target for 15 s. Exits non-zero when anything fails.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

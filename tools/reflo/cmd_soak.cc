@@ -214,6 +214,7 @@ int RunSoak() {
                   static_cast<long long>(n + 1), hours, rss / 1e6, us, 1e3 * row.mean(), 1e3 * row.max_error,
                   100.0 * row.localized / row.scans, static_cast<long long>(row.false_confidence),
                   static_cast<long long>(row.lost));
+      std::fflush(stdout);  // a row as it comes, also into a file or a pipe
       if (csv) {
         std::fprintf(csv, "%lld,%.4f,%.3f,%.2f,%.4f,%.3f,%lld,%lld,%lld\n", static_cast<long long>(n + 1), hours,
                      rss / 1e6, us, 1e3 * row.mean(), 1e3 * row.max_error, static_cast<long long>(row.localized),
