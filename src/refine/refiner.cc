@@ -571,7 +571,7 @@ StatusOr<RefineResult> Refine(const RefineData& data, const ReflectorMap& nomina
                               " times or are poorly determined; kept at their nominal positions");
   }
   if (!result.new_reflectors.empty()) {
-    result.warnings.push_back(std::to_string(result.new_reflectors.size()) + " unmapped reflector(s) seen in the logs" +
+    result.warnings.push_back(std::to_string(result.new_reflectors.size()) + kUnmappedReflectorsWarning +
                               (options.new_reflectors == NewReflectorPolicy::kAdd ? " (added to the map)"
                                                                                   : " (not added; use --add_new)"));
   }

@@ -96,6 +96,22 @@ ReflectorMap Transformed(const ReflectorMap& map, const Pose2& T) {
 
 }  // namespace
 
+std::vector<std::string> SurveyWarnings(const refine::RefineResult& refined) {
+  // Refine's advice, --add_new, is no option of survey's: here the unmapped ones are bright
+  // things the front end did not make landmarks of.
+  std::vector<std::string> warnings;
+  for (const std::string& w : refined.warnings) {
+    if (w.find(refine::kUnmappedReflectorsWarning) == std::string::npos) warnings.push_back(w);
+  }
+  if (!refined.new_reflectors.empty()) {
+    warnings.push_back(std::to_string(refined.new_reflectors.size()) +
+                       " bright object(s) in the logs are not in the map: seen too seldom, or too spread, for the "
+                       "front end to make landmarks of them (transient reflections, a vest, a moving vehicle); "
+                       "`reflo detect` shows where");
+  }
+  return warnings;
+}
+
 StatusOr<SurveyResult> RunSurvey(const SurveyInputs& in, const ProgressFn& progress) {
   if (in.scans == nullptr || in.scans->num_logs() == 0) return Status::InvalidInput("survey: no scan logs");
   Status valid = in.survey.Validate();
@@ -299,7 +315,7 @@ StatusOr<SurveyResult> RunSurvey(const SurveyInputs& in, const ProgressFn& progr
   for (int l = 0; l < out.data.num_logs; ++l) {
     if (odo[l] > 1.0) out.odometry_scale[l] = driven[l] / odo[l];
   }
-  out.warnings = out.refined.warnings;
+  out.warnings = SurveyWarnings(out.refined);
   if (!out.undetermined.empty()) {
     out.warnings.push_back(std::to_string(out.undetermined.size()) +
                            " landmark(s) of the front end were left out of the map: the batch solve could not "

@@ -41,6 +41,10 @@ struct ReflectorEstimate {
   ReflectorState state = ReflectorState::kNotSeen;
 };
 
+// The text of the warning that counts RefineResult::new_reflectors ("N" +
+// this + what was done with them); `reflo survey` words its own.
+inline constexpr const char* kUnmappedReflectorsWarning = " unmapped reflector(s) seen in the logs";
+
 struct NewReflector {
   int id = 0;  // assigned id when added (max id + n), else the would-be id
   Eigen::Vector2d position = Eigen::Vector2d::Zero();  // m, map frame

@@ -87,6 +87,10 @@ struct SurveyResult {
 
 using ProgressFn = std::function<void(const std::string&)>;
 
+// A survey's warnings from its batch solve's: refine's, but its count of
+// unmapped reflectors (advice to use refine's --add_new) in a survey's words.
+std::vector<std::string> SurveyWarnings(const refine::RefineResult& refined);
+
 // kInvalidInput when the drives cannot determine a map (too few landmarks,
 // anchors never recognized, a drawing that matches nothing).
 StatusOr<SurveyResult> RunSurvey(const SurveyInputs& in, const ProgressFn& progress = {});
