@@ -3,4 +3,4 @@
 find_package(yaml-cpp REQUIRED)
 file(GLOB REFLO_IO_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_library(reflo_io STATIC ${REFLO_IO_SRCS})
-target_link_libraries(reflo_io PUBLIC Eigen3::Eigen PRIVATE yaml-cpp)
+target_link_libraries(reflo_io PUBLIC Eigen3::Eigen Threads::Threads PRIVATE yaml-cpp)

@@ -31,6 +31,7 @@
 #include "reflo/io/mount_io.h"
 #include "reflo/io/odometry_csv.h"
 #include "reflo/io/pose_csv.h"
+#include "reflo/io/prefetch_scan_reader.h"
 #include "reflo/io/scan_log.h"
 
 DEFINE_bool(print_config, false, "localize: print the effective options (every --config section) as YAML and exit");
@@ -75,8 +76,11 @@ int RunLocalize() {
   ScanReaderOptions reader_options;
   reader_options.format = *format;
   reader_options.scan_rate_hz = FLAGS_scan_rate_hz;
-  StatusOr<std::unique_ptr<ScanReader>> reader = OpenScanInput(FLAGS_scans, reader_options);
-  if (!reader.ok()) return Fail(kName, reader.status());
+  StatusOr<std::unique_ptr<ScanReader>> opened = OpenScanInput(FLAGS_scans, reader_options);
+  if (!opened.ok()) return Fail(kName, opened.status());
+  // Parsing the log overlaps with localizing: the replay goes at the slower one's pace.
+  StatusOr<std::unique_ptr<ScanReader>> reader =
+      std::unique_ptr<ScanReader>(std::make_unique<PrefetchScanReader>(std::move(*opened)));
 
   StatusOr<std::unique_ptr<Localizer>> localizer =
       Localizer::Create(inputs.config.localizer, inputs.map, inputs.init_map.get(), inputs.mount.T_vehicle_lidar);
@@ -109,7 +113,8 @@ int RunLocalize() {
   long scans = 0, localized = 0;
   ReasonCounts reasons{};
   bool first = true;
-  // Where the replay's time goes (printed in the summary): reading, localizing, writing.
+  // Where the replay's time goes (printed in the summary): waiting for the reader thread (the
+  // part of reading that the localizing does not hide), localizing, writing. CPU time counts both threads.
   using Clock = std::chrono::steady_clock;
   Clock::duration t_read{}, t_localize{}, t_write{};
   while (true) {
@@ -168,7 +173,7 @@ int RunLocalize() {
   };
   std::fprintf(stderr,
                "reflo localize: %ld scans, %.1f %% localized (status 1-3), %.0f scans/s replay, %.0f per CPU second "
-               "(per scan: read %.1f us, localize %.1f us, CAN + pose CSV %.1f us); %s\n",
+               "(per scan: waiting for the reader %.1f us, localize %.1f us, CAN + pose CSV %.1f us); %s\n",
                scans, scans > 0 ? 100.0 * localized / scans : 0.0, seconds > 0 ? scans / seconds : 0.0,
                cpu_seconds > 0 ? scans / cpu_seconds : 0.0, us_per_scan(t_read), us_per_scan(t_localize), us_per_scan(t_write), ReasonCountsText(reasons).c_str());
   return 0;
