@@ -156,6 +156,9 @@ class LocalizerImpl final : public Localizer {
   // return; scan_twist_ holds the twist when the second won.
   void SolveWithScanTwist(double stamp, const Pose2& T_init_lidar, Attempt* attempt, Pose2* T_map_vehicle);
 
+  // timed_: matches_ as measured, for the scan's own yaw rate or twist.
+  void BuildTimedMatches();
+
   // s between the first and the last matched detection of the scan.
   double MatchedTimeSpread() const;
 

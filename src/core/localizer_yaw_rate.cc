@@ -61,13 +61,7 @@ bool LocalizerImpl::RedeskewFromFix(double stamp, double dt, const Pose2& T_pred
       std::abs(yaw_accel) < kRedeskewYawAccel && std::abs(motion_.yaw_accel()) < kRedeskewYawAccel) {
     return true;
   }
-  timed_.clear();
-  for (const Match& m : matches_) {
-    const Detection& d = detections_[m.detection];
-    double sigma_range = 0.0, sigma_bearing = 0.0;
-    CentreSigmas(d, &sigma_range, &sigma_bearing);
-    timed_.push_back(TimedMatch{d.p_lidar, d.time, nav_index_.point(m.map_index), sigma_range, sigma_bearing});
-  }
+  BuildTimedMatches();
   // The scan's own yaw rate and acceleration (the fitted one as its prior)...
   const double t_ref = stamp - 0.5 * std::min(dt, kScanPeriod);
   ScanTwistResult scan_twist;
@@ -175,13 +169,7 @@ void LocalizerImpl::SolveWithScanTwist(double stamp, const Pose2& T_init_lidar, 
   const Pose2 T_start = first_ok ? *T_map_vehicle * T_vehicle_lidar_ : T_init_lidar;
   const Eigen::Vector3d used = motion_.DeskewTwist(stamp);
   matcher_.AssociateWithSigma(points_, T_start, sxy, sth, &matches_);
-  timed_.clear();
-  for (const Match& m : matches_) {
-    const Detection& d = detections_[m.detection];
-    double sigma_range = 0.0, sigma_bearing = 0.0;
-    CentreSigmas(d, &sigma_range, &sigma_bearing);
-    timed_.push_back(TimedMatch{d.p_lidar, d.time, nav_index_.point(m.map_index), sigma_range, sigma_bearing});
-  }
+  BuildTimedMatches();
   const MotionOptions& mo = options_.motion;
   const Eigen::Vector3d prior_sigma(mo.max_speed / 3.0, mo.max_speed / 3.0, mo.max_yaw_rate / 3.0);
   ScanTwistFit fit;
@@ -223,6 +211,17 @@ void LocalizerImpl::SolveWithScanTwist(double stamp, const Pose2& T_init_lidar, 
   DeskewWith(stamp, used);
   ClearFix();
   *attempt = Solve(T_init_lidar, sxy, sth, T_map_vehicle);
+}
+
+// timed_: matches_ as measured (each detection at its own beam time) with its centre's noise.
+void LocalizerImpl::BuildTimedMatches() {
+  timed_.clear();
+  for (const Match& m : matches_) {
+    const Detection& d = detections_[m.detection];
+    double sigma_range = 0.0, sigma_bearing = 0.0;
+    CentreSigmas(d, &sigma_range, &sigma_bearing);
+    timed_.push_back(TimedMatch{d.p_lidar, d.time, nav_index_.point(m.map_index), sigma_range, sigma_bearing});
+  }
 }
 
 // s between the first and the last matched detection of the scan.

@@ -56,6 +56,29 @@ Eigen::Vector2d Whitened(const TimedMatch& m, const Eigen::Vector2d& p_end, cons
   return *W * e;
 }
 
+// The Jacobian of Whitened at q, N parameters: x, y, theta exactly (they move
+// the map point only), the motion ones from column 3 on, which bend p_end and
+// turn the whitening with it, by forward differences of `p_end_at(q)` (the
+// residual is nearly linear in them over a 50 ms scan; central ones cost a
+// third of a turning scan's step).
+template <int N, typename EndPoint>
+void WhitenedJacobian(const TimedMatch& m, const double* q, const Eigen::Matrix2d& W, const Eigen::Vector2d& d_theta,
+                      const Eigen::Vector2d& residual, const double* steps, const EndPoint& p_end_at,
+                      Eigen::Matrix<double, 2, N>* jacobian) {
+  const double c = std::cos(q[2]), s = std::sin(q[2]);
+  Eigen::Matrix2d Rt;
+  Rt << c, s, -s, c;
+  jacobian->template leftCols<2>() = W * Rt;
+  jacobian->col(2) = W * d_theta;
+  Eigen::Matrix2d W_unused;
+  for (int k = 3; k < N; ++k) {
+    double qp[N];
+    for (int j = 0; j < N; ++j) qp[j] = q[j];
+    qp[k] += steps[k];
+    jacobian->col(k) = (Whitened(m, p_end_at(qp), qp, &W_unused, nullptr) - residual) / steps[k];
+  }
+}
+
 }  // namespace
 
 void ScanTwistResidual(const TimedMatch& m, const double* q, double t_end, double t_ref,
@@ -66,23 +89,9 @@ void ScanTwistResidual(const TimedMatch& m, const double* q, double t_end, doubl
   Eigen::Vector2d d_theta;
   *residual = Whitened(m, p_end, q, &W, &d_theta);
   if (jacobian == nullptr) return;
-  // x, y, theta move the map point only: exact. The yaw rate and acceleration
-  // bend p_end (and turn the whitening with it): forward differences (the
-  // residual is nearly linear in them over a 50 ms scan; central ones cost a
-  // third of a turning scan's step).
-  const double c = std::cos(q[2]), s = std::sin(q[2]);
-  Eigen::Matrix2d Rt;
-  Rt << c, s, -s, c;
-  jacobian->leftCols<2>() = W * Rt;
-  jacobian->col(2) = W * d_theta;
-  Eigen::Matrix2d W_unused;
-  for (int k = 3; k < 5; ++k) {
-    double qp[5] = {q[0], q[1], q[2], q[3], q[4]};
-    qp[k] += kStep[k];
-    const Eigen::Vector2d rp =
-        Whitened(m, DeskewedToEnd(m, qp[3], qp[4], t_end, t_ref, twist, T_vehicle_lidar), qp, &W_unused, nullptr);
-    jacobian->col(k) = (rp - *residual) / kStep[k];
-  }
+  WhitenedJacobian<5>(m, q, W, d_theta, *residual, kStep, [&](const double* qp) {
+    return DeskewedToEnd(m, qp[3], qp[4], t_end, t_ref, twist, T_vehicle_lidar);
+  }, jacobian);
 }
 
 bool EstimateScanYawRate(const TimedMatch* matches, int count, double t_end, double t_ref, double yaw_accel,
@@ -144,21 +153,10 @@ void ScanTwistFullResidual(const TimedMatch& m, const double* q, double t_end, c
   Eigen::Vector2d d_theta;
   *residual = Whitened(m, p_end, q, &W, &d_theta);
   if (jacobian == nullptr) return;
-  // As ScanTwistResidual: the pose exactly, the twist (which bends p_end) by forward differences.
-  const double c = std::cos(q[2]), s = std::sin(q[2]);
-  Eigen::Matrix2d Rt;
-  Rt << c, s, -s, c;
-  jacobian->leftCols<2>() = W * Rt;
-  jacobian->col(2) = W * d_theta;
-  Eigen::Matrix2d W_unused;
-  for (int k = 3; k < 6; ++k) {
-    double qp[6] = {q[0], q[1], q[2], q[3], q[4], q[5]};
-    qp[k] += kTwistStep;
-    const Eigen::Vector2d rp = Whitened(
-        m, DeskewToEnd(m.p_lidar, m.time, t_end, Eigen::Vector3d(qp[3], qp[4], qp[5]), T_vehicle_lidar), qp,
-        &W_unused, nullptr);
-    jacobian->col(k) = (rp - *residual) / kTwistStep;
-  }
+  const double steps[6] = {0.0, 0.0, 0.0, kTwistStep, kTwistStep, kTwistStep};
+  WhitenedJacobian<6>(m, q, W, d_theta, *residual, steps, [&](const double* qp) {
+    return DeskewToEnd(m.p_lidar, m.time, t_end, Eigen::Vector3d(qp[3], qp[4], qp[5]), T_vehicle_lidar);
+  }, jacobian);
 }
 
 bool EstimateScanTwist(const TimedMatch* matches, int count, double t_end, const Eigen::Vector3d& twist_prior,

@@ -52,16 +52,26 @@ void AddWarehouseHall(SceneBuilder* sb) {
   }
 }
 
+// Where the warehouse drives start: the west end of aisle 0, heading east.
+const Eigen::Vector2d kWarehouseStart(5.0, 5.85);
+
+// The hall, the speed (params' or 1.5 m/s) and the initialization map around
+// the start; returns the speed.
+double SetUpWarehouse(const ScenarioParams& params, Scenario* s, SceneBuilder* sb) {
+  const double speed = params.speed > 0.0 ? params.speed : 1.5;
+  sb->Param("speed", speed);
+  AddWarehouseHall(sb);
+  FlagInitNear(s, kWarehouseStart, 9.0);
+  return speed;
+}
+
 }  // namespace
 
 StatusOr<Scenario> MakeWarehouse(const ScenarioParams& params) {
   Scenario s = BaseScenario("warehouse", params);
   SceneBuilder sb(&s);
-  const double speed = params.speed > 0.0 ? params.speed : 1.5;
-  sb.Param("speed", speed);
-  AddWarehouseHall(&sb);
-  const Eigen::Vector2d start(5.0, 5.85);
-  FlagInitNear(&s, start, 9.0);
+  const double speed = SetUpWarehouse(params, &s, &sb);
+  const Eigen::Vector2d& start = kWarehouseStart;
   // Serpentine through aisles 0-3 with U-turns (radius = half the aisle pitch).
   const double radius = 2.35, omega = speed / radius;
   sb.Param("omega", omega);
@@ -86,9 +96,7 @@ StatusOr<Scenario> MakeWarehouse(const ScenarioParams& params) {
 StatusOr<Scenario> MakeSoakEight(const ScenarioParams& params) {
   Scenario s = BaseScenario("soak_eight", params);
   SceneBuilder sb(&s);
-  const double speed = params.speed > 0.0 ? params.speed : 1.5;
-  sb.Param("speed", speed);
-  AddWarehouseHall(&sb);
+  const double speed = SetUpWarehouse(params, &s, &sb);
   // One lap of a figure of eight that starts and ends at speed at the same
   // pose, so that `reflo soak` can drive it for days: east along aisle 0,
   // around rack 1 to the left (aisle 1 west, back to aisle 0), east again,
@@ -96,8 +104,7 @@ StatusOr<Scenario> MakeSoakEight(const ScenarioParams& params) {
   // loops close whatever the turns' shape: their two U-turns mirror each
   // other and their straights are equal. The straights are stretched so that
   // the lap lasts a whole number of scans.
-  const Eigen::Vector2d start(5.0, 5.85);
-  FlagInitNear(&s, start, 9.0);
+  const Eigen::Vector2d& start = kWarehouseStart;
   const double omega_left = speed / 2.35, omega_right = speed / 2.2;
   sb.Param("omega", omega_left);
   auto lap = [&](double straight) {
