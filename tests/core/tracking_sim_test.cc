@@ -88,8 +88,8 @@ TrackStats Drive(const std::string& name, uint64_t seed, bool odometry) {
 }
 
 TEST(TrackingSimTest, TurnRampsWithoutOdometryNeverLosesLock) {
-  // Measured (seeds 1, 2): 0 status 4/5, mean 2.10 / 2.18 mm, max 8.9 / 9.4 mm,
-  // heading max 0.167 / 0.189 deg (0.204 / 0.250 before every turning scan's own
+  // Measured (seeds 1, 2): 0 status 4/5, mean 2.10 / 2.17 mm, max 8.9 / 9.4 mm,
+  // heading max 0.192 / 0.188 deg (0.204 / 0.248 before every turning scan's own
   // yaw rate was estimated). Margins: the 4 mm and 15 mm; heading 1.3x.
   for (uint64_t seed : {1, 2}) {
     const TrackStats st = Drive("turn_ramps", seed, false);
