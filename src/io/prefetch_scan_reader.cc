@@ -1,6 +1,8 @@
 #include "reflo/io/prefetch_scan_reader.h"
 
 #include <algorithm>
+#include <exception>
+#include <string>
 #include <utility>
 
 namespace reflo {
@@ -30,7 +32,12 @@ void PrefetchScanReader::Produce() {
     }
     // The slot is the producer's alone until it is counted as filled.
     Slot& slot = ring_[tail];
-    slot.status = inner_->Next(&slot.scan);
+    // An exception must not end the program on this thread; the caller gets it as a status.
+    try {
+      slot.status = inner_->Next(&slot.scan);
+    } catch (const std::exception& e) {
+      slot.status = Status::Internal(std::string("reading the scans: ") + e.what());
+    }
     const bool last = !slot.status.ok();
     {
       std::lock_guard<std::mutex> lock(mu_);

@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <memory>
+#include <new>
 #include <string>
 #include <utility>
 
@@ -65,6 +66,21 @@ TEST(PrefetchScanReaderTest, AnErrorComesAfterTheScansBeforeIt) {
   EXPECT_EQ(s.code(), StatusCode::kInvalidInput);
   EXPECT_EQ(s.message(), "scans.log:7: bad range");
   EXPECT_EQ(reader.Next(&scan).message(), "scans.log:7: bad range");
+}
+
+// Throws where a reader would run out of memory.
+class ThrowingReader : public ScanReader {
+ public:
+  Status Next(Scan*) override { throw std::bad_alloc(); }
+  ScanFormat format() const override { return ScanFormat::kReflo; }
+};
+
+TEST(PrefetchScanReaderTest, AnExceptionOnTheReaderThreadBecomesAStatus) {
+  PrefetchScanReader reader(std::make_unique<ThrowingReader>(), 2);
+  Scan scan;
+  const Status s = reader.Next(&scan);
+  EXPECT_EQ(s.code(), StatusCode::kInternal);
+  EXPECT_NE(s.message().find("reading the scans: "), std::string::npos) << s.message();
 }
 
 TEST(PrefetchScanReaderTest, DroppedBeforeTheEndStopsItsThread) {
