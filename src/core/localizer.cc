@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
 
 #include "localizer_impl.h"
@@ -125,7 +126,8 @@ void LocalizerImpl::Initialize(double stamp) {
     Pose2 T_map_vehicle;
     Attempt attempt = Solve(init.T_map_lidar, options_.matching.prediction_sigma_xy,
                             options_.matching.prediction_sigma_theta, &T_map_vehicle);
-    SolveWithScanTwist(stamp, init.T_map_lidar, &attempt, &T_map_vehicle);
+    const std::optional<Eigen::Vector3d> scan_twist =
+        SolveWithScanTwist(stamp, init.T_map_lidar, &attempt, &T_map_vehicle);
     bool ok = attempt == Attempt::kOk;
     Eigen::Matrix3d cov = fix_cov_;
     if (!ok && from_init_map && init.rms <= options_.status.normal_rms) {
@@ -142,7 +144,7 @@ void LocalizerImpl::Initialize(double stamp) {
     }
     if (ok) {
       motion_.Reset(/*carry_velocity=*/true);
-      if (has_scan_twist_) motion_.SeedTwist(stamp, scan_twist_);
+      if (scan_twist) motion_.SeedTwist(stamp, *scan_twist);
       failures_ = 0;
       lost_tentative_ = lost;
       state_ = TrackState::kTracking;

@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "reflo/core/initializer.h"
@@ -114,8 +115,9 @@ class LocalizerImpl final : public Localizer {
   static constexpr double kMinYawRateTimeSpread = 0.02;  // s, of a 0.05 s scan
   static constexpr double kMaxYawRateSearchRms = 0.02;   // m
   static constexpr double kYawRateSteps[kNumYawRateSteps] = {-0.35, 0.35, -0.7, 0.7, -1.05, 1.05, -1.4, 1.4};
-  // A scan's own twist is used when it is known to this (1-sigma of the
-  // speed, m/s; 0.3 m/s bends a scan by 15 mm at its seam), from this many matches.
+  // A scan's own twist is used when its speed is known to this (1-sigma, m/s:
+  // backing out of the recovery corridor, 0.5-0.8 with the estimate within
+  // 0.2 of the true 2 m/s; unobservable ones are about 2), from this many matches.
   static constexpr double kMaxScanTwistSpeedSigma = 1.0;
   static constexpr int kMinScanTwistMatches = 4;
   // ... and when it differs from the one the scan was de-skewed with by more
@@ -153,8 +155,9 @@ class LocalizerImpl final : public Localizer {
   // blind stretch) from a scan bent by the vehicle's motion: the scan's own
   // twist (EstimateScanTwist) de-skews it and it is solved again. *attempt and
   // *T_map_vehicle are the first solve's on entry, the better of the two on
-  // return; scan_twist_ holds the twist when the second won.
-  void SolveWithScanTwist(double stamp, const Pose2& T_init_lidar, Attempt* attempt, Pose2* T_map_vehicle);
+  // return; the twist is returned when the second won.
+  std::optional<Eigen::Vector3d> SolveWithScanTwist(double stamp, const Pose2& T_init_lidar, Attempt* attempt,
+                                                    Pose2* T_map_vehicle);
 
   // timed_: matches_ as measured, for the scan's own yaw rate or twist.
   void BuildTimedMatches();
@@ -225,8 +228,6 @@ class LocalizerImpl final : public Localizer {
   TrackState state_ = TrackState::kUninitialized;
   int failures_ = 0;
   bool lost_tentative_ = false;  // tracking again after status 5, but not confirmed yet
-  bool has_scan_twist_ = false;  // the last SolveWithScanTwist de-skewed with scan_twist_
-  Eigen::Vector3d scan_twist_ = Eigen::Vector3d::Zero();  // vx, vy (m/s), omega (rad/s)
   double beam_step_ = 0.0;       // rad, |angle_increment| of the current scan
   const double reflector_radius_ = options_.extraction.reflector_radius;  // m
   // Covariance of the track's last pose (T_map_vehicle: x, y, theta), and of the last solved fix.

@@ -158,11 +158,12 @@ bool LocalizerImpl::RedeskewFromFix(double stamp, double dt, const Pose2& T_pred
 // geometry for 1-2 s, and a tentative fix 77 mm off). The scan's own twist
 // de-skews it and it is solved again; the better fit is kept, and its
 // covariance includes the twist's uncertainty.
-void LocalizerImpl::SolveWithScanTwist(double stamp, const Pose2& T_init_lidar, Attempt* attempt,
-                                       Pose2* T_map_vehicle) {
-  has_scan_twist_ = false;
+std::optional<Eigen::Vector3d> LocalizerImpl::SolveWithScanTwist(double stamp, const Pose2& T_init_lidar,
+                                                                 Attempt* attempt, Pose2* T_map_vehicle) {
   // Odometry de-skews well; a lost track's old poses measured a velocity seconds ago.
-  if (options_.motion.deskew != DeskewMode::kPerBeam || motion_.OdometryCovers(stamp - kScanPeriod, stamp)) return;
+  if (options_.motion.deskew != DeskewMode::kPerBeam || motion_.OdometryCovers(stamp - kScanPeriod, stamp)) {
+    return std::nullopt;
+  }
   const double sxy = options_.matching.prediction_sigma_xy, sth = options_.matching.prediction_sigma_theta;
   const bool first_ok = *attempt == Attempt::kOk;
   const double rms_first = first_ok ? result_.rms : std::numeric_limits<double>::infinity();
@@ -203,14 +204,13 @@ void LocalizerImpl::SolveWithScanTwist(double stamp, const Pose2& T_init_lidar, 
   if (use) {
     *attempt = Attempt::kOk;
     *T_map_vehicle = T_second;
-    has_scan_twist_ = true;
-    scan_twist_ = fit.twist;
-    return;
+    return fit.twist;
   }
   // The first solve stands (its result fields are restored by solving it again).
   DeskewWith(stamp, used);
   ClearFix();
   *attempt = Solve(T_init_lidar, sxy, sth, T_map_vehicle);
+  return std::nullopt;
 }
 
 // timed_: matches_ as measured (each detection at its own beam time) with its centre's noise.
