@@ -260,6 +260,9 @@ void LocalizerFields(LocalizerOptions* o, std::vector<Field>* fields) {
       D("motion", "accel_uncertainty", &mo.accel_uncertainty),
       D("motion", "sigma_odom_velocity", &mo.sigma_odom_velocity),
       D("motion", "sigma_odom_yaw_rate", &mo.sigma_odom_yaw_rate),
+      D("motion", "odom_scale_sigma", &mo.odom_scale_sigma),
+      D("motion", "odom_yaw_per_metre", &mo.odom_yaw_per_metre),
+      D("motion", "odom_yaw_scale_sigma", &mo.odom_yaw_scale_sigma),
 
       EnumField<AssociationMethod>("matching", "method", &ma.method,
                                    {{"gated_nearest_neighbour", AssociationMethod::kGatedNearestNeighbour},
@@ -300,6 +303,7 @@ void LocalizerFields(LocalizerOptions* o, std::vector<Field>* fields) {
       D("tracking", "reloc_radius", &tr.reloc_radius),
       D("tracking", "reloc_radius_growth", &tr.reloc_radius_growth),
       D("tracking", "reloc_max_radius", &tr.reloc_max_radius),
+      D("tracking", "dead_reckoning_max_sigma", &tr.dead_reckoning_max_sigma),
       B("tracking", "fuse_weak", &tr.fuse_weak),
       I("tracking", "fuse_min_matched", &tr.fuse_min_matched),
       D("tracking", "fuse_max_prior_sigma", &tr.fuse_max_prior_sigma),

@@ -108,9 +108,10 @@ void LocalizerImpl::Initialize(double stamp) {
   // is too stale to narrow the search: in a regular layout a region around it
   // can hold a shifted constellation and not the true one (measured in the
   // recovery scenario: a 3 m alias).
+  const bool lost = state_ == TrackState::kLost;
+  if (lost && TrackDeadReckoned(stamp)) return;
   InitResult init;
   bool from_init_map = false;
-  const bool lost = state_ == TrackState::kLost;
   if (!lost || !global_initializer_) {
     init = initializer_.Run(points_);
     from_init_map = has_init_map_ && !lost;

@@ -65,6 +65,7 @@ class LocalizerImpl final : public Localizer {
     obs_sigma_bearing_.reserve(n);
     matched_points_.reserve(n);
     timed_.reserve(n);
+    near_.reserve(nav_index_.size());
     result_.detections = &detections_;
     result_.associations = &associations_;
   }
@@ -142,6 +143,24 @@ class LocalizerImpl final : public Localizer {
   // fails, a weak scan is fused with the prediction, or the scan relocalizes
   // near it; only when all of that fails is the scan a miss (status 4).
   void Track(double stamp);
+  // The attempts of Track at a prediction (gates sxy / sth, relocalization
+  // within reloc_radius, weak scans fused with a prior up to max_prior_sigma,
+  // gated matches refused when AliasWithin(alias_radius)): true when the scan was accepted (a fix, or a fused
+  // weak scan); else *reason says why not.
+  bool TrackAt(double stamp, double dt, const Pose2& T_pred, const Eigen::Matrix3d& P_pred_lidar, double sxy,
+               double sth, double reloc_radius, double max_prior_sigma, double alias_radius,
+               FailReason* reason);
+  // P_ grown by the prediction noise to stamp (vehicle frame).
+  Eigen::Matrix3d PredictedCovariance(double stamp) const;
+  // Lost with odometry since the last fix: Track's attempts at the
+  // dead-reckoned pose while its sigma is within tracking.dead_reckoning_max_sigma.
+  // True when the scan was accepted (the state is then tracking again).
+  bool TrackDeadReckoned(double stamp);
+  // True when shifting the matched reflectors by up to radius (m) lands
+  // max(2, matched - matching.max_outliers) of them on other map reflectors
+  // (within matching.max_gate): a regular layout's alias that an association
+  // at a prediction that uncertain could have chosen instead.
+  bool AliasWithin(double radius);
 
   // Without odometry the de-skew twist comes from fixes before this scan and
   // lags a yaw-rate ramp by about 0.1 s: 0.5 rad/s at a corner entry, which
@@ -177,9 +196,10 @@ class LocalizerImpl final : public Localizer {
   bool SearchYawRate(double stamp, double dt, const Pose2& T_pred, double sxy, double sth,
                      Pose2* T_map_vehicle);
 
-  void Miss(double stamp, const Pose2& T_pred, const Eigen::Matrix3d& P_pred, FailReason reason);
+  void Miss(double stamp, const Pose2& T_pred, FailReason reason);
 
-  bool PriorIsGood(double stamp, const Eigen::Matrix3d& P_lidar) const;
+  // True when the prediction has a measured velocity and its position 1-sigma is at most max_sigma.
+  bool PriorIsGood(double stamp, const Eigen::Matrix3d& P_lidar, double max_sigma) const;
 
   // Fuses matches_ with the prediction. True when the result is consistent
   // with both (then the result is filled: status 3 within the sigma gate,
@@ -244,6 +264,7 @@ class LocalizerImpl final : public Localizer {
   std::vector<double> obs_sigma_bearing_;  // rad, per observation
   std::vector<Eigen::Vector2d> matched_points_;
   std::vector<TimedMatch> timed_;  // matches_ as measured, for the scan's own yaw rate
+  std::vector<int> near_;          // map reflectors near a matched one, for AliasWithin
 };
 
 }  // namespace reflo::internal

@@ -81,6 +81,9 @@ Status MotionOptions::Validate() const {
   REFLO_REQUIRE(NonNegative(accel_uncertainty), "motion.accel_uncertainty", ">= 0", accel_uncertainty);
   REFLO_REQUIRE(NonNegative(sigma_odom_velocity), "motion.sigma_odom_velocity", ">= 0 m/s", sigma_odom_velocity);
   REFLO_REQUIRE(NonNegative(sigma_odom_yaw_rate), "motion.sigma_odom_yaw_rate", ">= 0 rad/s", sigma_odom_yaw_rate);
+  REFLO_REQUIRE(NonNegative(odom_scale_sigma), "motion.odom_scale_sigma", ">= 0", odom_scale_sigma);
+  REFLO_REQUIRE(NonNegative(odom_yaw_per_metre), "motion.odom_yaw_per_metre", ">= 0 rad/m", odom_yaw_per_metre);
+  REFLO_REQUIRE(NonNegative(odom_yaw_scale_sigma), "motion.odom_yaw_scale_sigma", ">= 0", odom_yaw_scale_sigma);
   return Status::Ok();
 }
 
@@ -101,6 +104,8 @@ Status TrackingOptions::Validate() const {
   REFLO_REQUIRE(NonNegative(reloc_radius_growth), "tracking.reloc_radius_growth", ">= 0 m/s", reloc_radius_growth);
   REFLO_REQUIRE(std::isfinite(reloc_max_radius) && reloc_max_radius >= reloc_radius, "tracking.reloc_max_radius",
                 ">= tracking.reloc_radius", reloc_max_radius);
+  REFLO_REQUIRE(NonNegative(dead_reckoning_max_sigma), "tracking.dead_reckoning_max_sigma", ">= 0 m (0: off)",
+                dead_reckoning_max_sigma);
   REFLO_REQUIRE(fuse_min_matched >= 2, "tracking.fuse_min_matched", ">= 2", fuse_min_matched);
   REFLO_REQUIRE(Positive(fuse_max_prior_sigma), "tracking.fuse_max_prior_sigma", "> 0 m", fuse_max_prior_sigma);
   REFLO_REQUIRE(Positive(fuse_max_position_sigma), "tracking.fuse_max_position_sigma", "> 0 m",

@@ -22,12 +22,7 @@ bool LocalizerImpl::IsJump(const Pose2& T_map_vehicle, const Pose2& T_pred, doub
 void LocalizerImpl::Track(double stamp) {
   const double dt = std::max(0.0, stamp - motion_.last_stamp());
   const Pose2 T_pred = motion_.Predict(stamp);
-  const PredictionNoise q = motion_.Noise(stamp);
-  const Eigen::Matrix3d P_pred =
-      P_ + Eigen::Vector3d(q.sigma_xy * q.sigma_xy, q.sigma_xy * q.sigma_xy, q.sigma_theta * q.sigma_theta)
-               .asDiagonal()
-               .toDenseMatrix();
-  const Pose2 T_pred_lidar = T_pred * T_vehicle_lidar_;
+  const Eigen::Matrix3d P_pred = PredictedCovariance(stamp);
   const Eigen::Matrix3d P_pred_lidar = TransformCovariance(P_pred, T_pred, T_vehicle_lidar_);
   Deskew(stamp);
   // The gates: the model's uncertainty, and at least the per-scan sigmas
@@ -37,38 +32,62 @@ void LocalizerImpl::Track(double stamp) {
                               std::sqrt(std::max(P_pred_lidar(0, 0), P_pred_lidar(1, 1))));
   const double sth =
       std::max(options_.matching.prediction_sigma_theta * inflation, std::sqrt(P_pred_lidar(2, 2)));
+  const double radius = std::min(options_.tracking.reloc_max_radius,
+                                 options_.tracking.reloc_radius + options_.tracking.reloc_radius_growth * dt);
+  FailReason reason = FailReason::kNone;
+  if (TrackAt(stamp, dt, T_pred, P_pred_lidar, sxy, sth, radius, options_.tracking.fuse_max_prior_sigma,
+              /*alias_radius=*/0.0, &reason)) {
+    return;
+  }
+  Miss(stamp, T_pred, DetectionReason(reason));
+}
+
+Eigen::Matrix3d LocalizerImpl::PredictedCovariance(double stamp) const {
+  const PredictionNoise q = motion_.Noise(stamp);
+  return P_ + Eigen::Vector3d(q.sigma_xy * q.sigma_xy, q.sigma_xy * q.sigma_xy, q.sigma_theta * q.sigma_theta)
+                  .asDiagonal()
+                  .toDenseMatrix();
+}
+
+bool LocalizerImpl::TrackAt(double stamp, double dt, const Pose2& T_pred, const Eigen::Matrix3d& P_pred_lidar,
+                            double sxy, double sth, double reloc_radius, double max_prior_sigma,
+                            double alias_radius, FailReason* reason) {
+  const Pose2 T_pred_lidar = T_pred * T_vehicle_lidar_;
   Pose2 T_map_vehicle;
   Attempt attempt = Solve(T_pred_lidar, sxy, sth, &T_map_vehicle);
-  FailReason reason = ReasonOf(attempt);
-  if (attempt == Attempt::kOk) {
+  *reason = ReasonOf(attempt);
+  // A prediction that uncertain could have matched a shifted copy of the
+  // constellation just as well: only relocalization, which tests for that, may fix it.
+  if (AliasWithin(alias_radius)) {
+    *reason = FailReason::kRelocAmbiguous;
+    attempt = Attempt::kFewMatches;
+    matches_.clear();
+  } else if (attempt == Attempt::kOk) {
     if (IsJump(T_map_vehicle, T_pred, dt)) {
-      reason = FailReason::kJump;
+      *reason = FailReason::kJump;
     } else if (RedeskewFromFix(stamp, dt, T_pred, motion_.DeskewTwist(stamp), &T_map_vehicle)) {
       Accept(stamp, T_map_vehicle, fix_cov_);
-      return;
+      return true;
     } else {
-      reason = FailReason::kRms;
+      *reason = FailReason::kRms;
       RestoreAttempt(stamp, T_pred, sxy, sth);
     }
   }
   if (SearchYawRate(stamp, dt, T_pred, sxy, sth, &T_map_vehicle)) {
     Accept(stamp, T_map_vehicle, fix_cov_);
-    return;
+    return true;
   }
   // A weak scan whose matches agree with a good prediction updates it.
   const bool weak = attempt == Attempt::kWeakGeometry ||
                     (attempt == Attempt::kFewMatches &&
                      static_cast<int>(matches_.size()) >= options_.tracking.fuse_min_matched);
-  if (weak && options_.tracking.fuse_weak && PriorIsGood(stamp, P_pred_lidar) &&
+  if (weak && options_.tracking.fuse_weak && PriorIsGood(stamp, P_pred_lidar, max_prior_sigma) &&
       Fuse(stamp, T_pred_lidar, P_pred_lidar)) {
-    return;
+    return true;
   }
   // Plenty of detections that do not match where the prediction says: look around it.
   if (options_.tracking.relocalize && static_cast<int>(points_.size()) >= options_.init.min_reflectors) {
-    const double radius =
-        std::min(options_.tracking.reloc_max_radius,
-                 options_.tracking.reloc_radius + options_.tracking.reloc_radius_growth * dt);
-    const SearchRegion region{T_pred_lidar.translation(), radius};
+    const SearchRegion region{T_pred_lidar.translation(), reloc_radius};
     const InitResult reloc = NavInitializer().Run(points_, &region);
     if (reloc.outcome == InitOutcome::kLocked) {
       ClearFix();
@@ -76,18 +95,67 @@ void LocalizerImpl::Track(double stamp) {
                                   options_.matching.prediction_sigma_theta, &T_map_vehicle);
       if (again == Attempt::kOk && !IsJump(T_map_vehicle, T_pred, dt)) {
         Accept(stamp, T_map_vehicle, fix_cov_);
-        return;
+        return true;
       }
-      reason = again == Attempt::kOk ? FailReason::kJump : ReasonOf(again);
+      *reason = again == Attempt::kOk ? FailReason::kJump : ReasonOf(again);
     } else if (reloc.outcome == InitOutcome::kAmbiguous) {
-      reason = FailReason::kRelocAmbiguous;
+      *reason = FailReason::kRelocAmbiguous;
     }
   }
-  Miss(stamp, T_pred, P_pred, DetectionReason(reason));
+  return false;
 }
 
-void LocalizerImpl::Miss(double stamp, const Pose2& T_pred, const Eigen::Matrix3d& P_pred,
-                         FailReason reason) {
+// Lost, but with odometry over the whole time since the last fix: the
+// dead-reckoned pose, with the covariance the odometry's noise gives it, is a
+// prediction like any other while it is certain enough (recovery with
+// odometry: 14-60 mm off after 9.6 s blind, yet global initialization was
+// refused for 1.6 s on 4-5 reflectors in a corridor as weak or ambiguous).
+bool LocalizerImpl::TrackDeadReckoned(double stamp) {
+  const TrackingOptions& o = options_.tracking;
+  if (!(o.dead_reckoning_max_sigma > 0.0) || !motion_.has_pose()) return false;
+  const double t0 = motion_.last_stamp();
+  if (!(stamp > t0) || !motion_.OdometryCovers(t0, stamp)) return false;
+  const Pose2 T_pred = motion_.Predict(stamp);
+  // The last fix's heading error displaces the dead-reckoned pose along the whole way.
+  const PredictionNoise q = motion_.OdometryDrift(stamp);
+  const double from_heading =
+      (T_pred.translation() - motion_.last_pose().translation()).norm() * std::sqrt(std::max(0.0, P_(2, 2)));
+  const double sxy_drift = q.sigma_xy + from_heading;
+  const Eigen::Matrix3d P_pred =
+      P_ + Eigen::Vector3d(sxy_drift * sxy_drift, sxy_drift * sxy_drift, q.sigma_theta * q.sigma_theta)
+               .asDiagonal()
+               .toDenseMatrix();
+  const Eigen::Matrix3d P_pred_lidar = TransformCovariance(P_pred, T_pred, T_vehicle_lidar_);
+  // The odometry's uncertainty is the honest one: no inflation by the misses.
+  const double sigma_axis = std::sqrt(std::max(P_pred_lidar(0, 0), P_pred_lidar(1, 1)));
+  const double sxy = std::max(options_.matching.prediction_sigma_xy, sigma_axis);
+  const double sth = std::max(options_.matching.prediction_sigma_theta, std::sqrt(P_pred_lidar(2, 2)));
+  if (!(std::sqrt(std::max(0.0, P_pred_lidar(0, 0) + P_pred_lidar(1, 1))) <= o.dead_reckoning_max_sigma)) {
+    return false;
+  }
+  // The region must hold the truth (3 sigma) for its ambiguity test to mean anything.
+  const double radius = std::clamp(3.0 * sxy, o.reloc_radius, o.reloc_max_radius);
+  FailReason reason = FailReason::kNone;
+  // The association prefers an alias over the truth once the prediction is
+  // half the alias's shift off; 3 sigma of it is 6 sigma of shift.
+  if (!TrackAt(stamp, stamp - t0, T_pred, P_pred_lidar, sxy, sth, radius, o.dead_reckoning_max_sigma,
+               6.0 * sigma_axis, &reason)) {
+    Deskew(stamp);  // the attempts may have left the points de-skewed with another twist
+    return false;
+  }
+  // A fused weak scan not certain enough to report (status 4) moves the
+  // dead-reckoned pose and shrinks its covariance, but the track stays lost
+  // until a scan is reported.
+  if (IsLocalized(result_.status)) {
+    state_ = TrackState::kTracking;
+    lost_tentative_ = false;
+  } else {
+    result_.status = NavStatus::kFailure;
+  }
+  return true;
+}
+
+void LocalizerImpl::Miss(double stamp, const Pose2& T_pred, FailReason reason) {
   ClearFix();
   ++failures_;
   result_.T_map_vehicle = T_pred;
@@ -95,18 +163,40 @@ void LocalizerImpl::Miss(double stamp, const Pose2& T_pred, const Eigen::Matrix3
   result_.reason = reason;
   if (failures_ >= options_.status.max_consecutive_failures) {
     // Lost: re-initialize, but keep the motion (it decays) for the de-skew and the coasting pose.
-    state_ = TrackState::kLost;
-    P_ = P_pred;
+    state_ = TrackState::kLost;  // P_ stays the last fix's: dead reckoning grows from it
     result_.status = NavStatus::kFailure;
   } else {
     result_.status = NavStatus::kMismatch;
   }
 }
 
-bool LocalizerImpl::PriorIsGood(double stamp, const Eigen::Matrix3d& P_lidar) const {
+bool LocalizerImpl::AliasWithin(double radius) {
+  const int m = static_cast<int>(matches_.size());
+  if (m == 0 || !(radius > 0.0)) return false;
+  const int need = std::max(2, m - options_.matching.max_outliers);
+  const double tol = options_.matching.max_gate;
+  for (const Match& a : matches_) {
+    const Eigen::Vector2d& r_a = nav_index_.point(a.map_index);
+    near_.clear();
+    nav_index_.QueryRadius(r_a, radius, &near_);
+    for (int j : near_) {
+      const Eigen::Vector2d shift = nav_index_.point(j) - r_a;
+      if (shift.norm() <= tol) continue;  // inside the gate: the same place, not an alias
+      int hits = 0;
+      for (const Match& b : matches_) {
+        const int k = nav_index_.Nearest(nav_index_.point(b.map_index) + shift, tol);
+        hits += k >= 0 && k != b.map_index;
+      }
+      if (hits >= need) return true;
+    }
+  }
+  return false;
+}
+
+bool LocalizerImpl::PriorIsGood(double stamp, const Eigen::Matrix3d& P_lidar, double max_sigma) const {
   if (!motion_.HasVelocity(stamp)) return false;
   const double sigma = std::sqrt(std::max(0.0, P_lidar(0, 0) + P_lidar(1, 1)));
-  return sigma <= options_.tracking.fuse_max_prior_sigma;
+  return sigma <= max_sigma;
 }
 
 // Fuses matches_ with the prediction. True when the result is consistent

@@ -201,19 +201,8 @@ Pose2 MotionModel::Predict(double t) const {
   const Pose2& T0 = poses_[pose_head_];
   if (!(t > t0)) return T0;
   if (OdometryCovers(t0, t)) {
-    // Piecewise-constant integration of the samples over (t0, t].
-    int first = 0;  // walk back to the newest sample at or before t0
-    while (first < num_odom_ - 1 && odom_[(odom_head_ - first + kMaxOdom) % kMaxOdom].stamp > t0) ++first;
     Pose2 T = T0;
-    double tc = t0;
-    for (int k = first; k >= 0 && tc < t; --k) {
-      const OdomSample& s = odom_[(odom_head_ - k + kMaxOdom) % kMaxOdom];
-      const double t_next = k > 0 ? std::min(t, odom_[(odom_head_ - k + 1 + kMaxOdom) % kMaxOdom].stamp) : t;
-      if (t_next > tc) {
-        T = T * ExpSE2({s.v, 0.0, s.omega}, t_next - tc);
-        tc = t_next;
-      }
-    }
+    ForEachOdometryPiece(t0, t, [&T](const OdomSample& s, double h) { T = T * ExpSE2({s.v, 0.0, s.omega}, h); });
     return T;
   }
   const bool varying = kin_.accel != 0.0 || kin_.yaw_accel != 0.0 || Decay(t) < 1.0;
@@ -224,6 +213,38 @@ Pose2 MotionModel::Predict(double t) const {
   Pose2 T = T0;
   for (int k = 0; k < steps; ++k) T = T * ExpSE2(HistoryTwist(t0 + (k + 0.5) * h, true), h);
   return T;
+}
+
+template <typename F>
+void MotionModel::ForEachOdometryPiece(double t0, double t, F&& f) const {
+  // Piecewise-constant samples over (t0, t]: walk back to the newest sample at or before t0.
+  int first = 0;
+  while (first < num_odom_ - 1 && odom_[(odom_head_ - first + kMaxOdom) % kMaxOdom].stamp > t0) ++first;
+  double tc = t0;
+  for (int k = first; k >= 0 && tc < t; --k) {
+    const OdomSample& s = odom_[(odom_head_ - k + kMaxOdom) % kMaxOdom];
+    const double t_next = k > 0 ? std::min(t, odom_[(odom_head_ - k + 1 + kMaxOdom) % kMaxOdom].stamp) : t;
+    if (t_next > tc) {
+      f(s, t_next - tc);
+      tc = t_next;
+    }
+  }
+}
+
+PredictionNoise MotionModel::OdometryDrift(double t) const {
+  PredictionNoise n;
+  if (num_poses_ == 0) return n;
+  const double t0 = pose_stamps_[pose_head_];
+  if (!(t > t0) || !OdometryCovers(t0, t)) return n;
+  double distance = 0.0, turned = 0.0;
+  ForEachOdometryPiece(t0, t, [&](const OdomSample& s, double h) {
+    distance += std::abs(s.v) * h;
+    turned += std::abs(s.omega) * h;
+  });
+  n.sigma_theta = options_.odom_yaw_per_metre * distance + options_.odom_yaw_scale_sigma * turned;
+  // A heading error that grows along the path displaces the end by half of it times the distance.
+  n.sigma_xy = options_.odom_scale_sigma * distance + 0.5 * distance * n.sigma_theta;
+  return n;
 }
 
 PredictionNoise MotionModel::Noise(double t) const {

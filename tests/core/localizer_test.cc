@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <utility>
+#include <vector>
 
 #include "reflo/core/motion_model.h"
 #include "synthetic_scan.h"
@@ -305,6 +307,77 @@ TEST(LocalizerTest, TwoReflectorsAreFusedWithAGoodPrediction) {
   TrackStill(plain.get(), map, pose, 4);
   EXPECT_EQ(plain->Process(MakeScan(scanner, two, pose, Eigen::Vector3d::Zero(), 1.2)).status,
             NavStatus::kMismatch);
+}
+
+// Drives along an aisle between two rows of reflectors on a 1 m pitch at
+// 2 m/s with odometry that reads `odom_scale` times the true speed: 10 scans
+// tracked from a set pose, `blind` scans with no reflector in range, then 20
+// scans of the rows again. Returns the results of those last 20 scans as
+// (localized, error) pairs.
+std::vector<std::pair<bool, double>> DriveAisleWithBlindStretch(double odom_scale, int blind,
+                                                                const LocalizerOptions& options) {
+  std::vector<Eigen::Vector2d> rows;
+  for (int i = -2; i <= 40; ++i) {
+    rows.push_back({static_cast<double>(i), 2.5});
+    rows.push_back({static_cast<double>(i), -2.5});
+  }
+  const ReflectorMap map = testing::MakeMap(rows);
+  const ReflectorMap nothing = testing::MakeMap({{500.0, 500.0}, {501.0, 500.0}, {500.0, 501.5}});
+  auto loc = MakeLocalizer(map, options);
+  std::vector<std::pair<bool, double>> after;
+  if (!loc) return after;
+  SyntheticScanner scanner;
+  scanner.background = 10.0;  // m: about 40 reflectors in view, within extraction.max_detections
+  const Eigen::Vector3d twist(2.0, 0.0, 0.0);
+  const Pose2 start(0.0, 0.0, 0.0);
+  const double t0 = 1.0;
+  int next_odom = 0;
+  const int back = 10 + blind;
+  for (int i = 0; i < back + 20; ++i) {
+    const double t = t0 + 0.05 * i;
+    const Pose2 pose = start * ExpSE2(twist, t - t0);
+    const Scan scan = MakeScan(scanner, i < 10 || i >= back ? map : nothing, pose, twist, t);
+    for (; t0 - 0.1 + 0.02 * next_odom <= scan.EndTime(); ++next_odom) {
+      loc->AddOdometry({t0 - 0.1 + 0.02 * next_odom, odom_scale * twist.x(), 0.0});
+    }
+    if (i == 0) loc->SetPose(pose, t);
+    const LocalizationResult& r = loc->Process(scan);
+    const Pose2 truth = start * ExpSE2(twist, r.stamp - t0);
+    if (i >= back) after.emplace_back(IsLocalized(r.status), PosError(r.T_map_vehicle, truth));
+  }
+  return after;
+}
+
+TEST(LocalizerTest, LostWithOdometryRelocksAtTheDeadReckonedPose) {
+  // Odometry 1 % fast: after 2 s (4 m) blind the dead-reckoned pose is 40 mm
+  // ahead; its drift model gives it 0.1 m, well within a sixth of the pitch.
+  // Global initialization alone cannot lock on a regular layout (every shift
+  // by the pitch fits).
+  const std::vector<std::pair<bool, double>> with = DriveAisleWithBlindStretch(1.01, 40, {});
+  ASSERT_EQ(with.size(), 20u);
+  EXPECT_TRUE(with[0].first);
+  for (const auto& [localized, error] : with) {
+    EXPECT_TRUE(localized);
+    EXPECT_LT(error, 0.01);  // exact scans: measured below 1 mm
+  }
+  LocalizerOptions off;
+  off.tracking.dead_reckoning_max_sigma = 0.0;
+  for (const auto& [localized, error] : DriveAisleWithBlindStretch(1.01, 40, off)) EXPECT_FALSE(localized);
+}
+
+TEST(LocalizerTest, DeadReckoningNeverLocksOntoTheAliasOfARegularLayout) {
+  // Odometry 7 % fast and 5 s (10 m) blind: the dead-reckoned pose is 0.7 m
+  // ahead, 2.1 sigmas of its drift model (0.33 m), and so nearer each
+  // detection's neighbour on the 1 m pitch than the reflector itself.
+  // Associated there, every detection matches and the fix is 1 m off; the
+  // alias test refuses it.
+  const std::vector<std::pair<bool, double>> after = DriveAisleWithBlindStretch(1.07, 100, {});
+  ASSERT_EQ(after.size(), 20u);
+  for (const auto& [localized, error] : after) {
+    if (localized) {
+      EXPECT_LT(error, 0.1);
+    }
+  }
 }
 
 TEST(LocalizerTest, AYawRateTheTrackDidNotPredictIsFoundInTheScan) {

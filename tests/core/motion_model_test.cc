@@ -139,6 +139,29 @@ TEST(MotionModelTest, OdometryIsIntegratedAndPreferred) {
   EXPECT_NEAR(m.Twist(1.1).z(), 0.5, 1e-12);
 }
 
+TEST(MotionModelTest, OdometryDriftGrowsWithDistanceAndTurnNotTime) {
+  MotionOptions o;
+  o.odom_scale_sigma = 0.02;
+  o.odom_yaw_per_metre = 0.002;
+  o.odom_yaw_scale_sigma = 0.05;
+  MotionModel m(o);
+  m.AddPose(1.0, Pose2(0, 0, 0));
+  // 1 s standing, then 10 s at 2 m/s while turning at 0.1 rad/s: 20 m, 1 rad.
+  for (int k = 0; k < 100; ++k) m.AddOdometry(OdomSample{1.0 + 0.01 * k, 0.0, 0.0});
+  for (int k = 0; k <= 1000; ++k) m.AddOdometry(OdomSample{2.0 + 0.01 * k, 2.0, 0.1});
+  const PredictionNoise standing = m.OdometryDrift(2.0);
+  EXPECT_EQ(standing.sigma_xy, 0.0);
+  EXPECT_EQ(standing.sigma_theta, 0.0);
+  const PredictionNoise n = m.OdometryDrift(12.0);
+  const double theta = 0.002 * 20.0 + 0.05 * 1.0;
+  EXPECT_NEAR(n.sigma_theta, theta, 1e-9);
+  EXPECT_NEAR(n.sigma_xy, 0.02 * 20.0 + 0.5 * 20.0 * theta, 1e-9);
+  // The 10 s drive is still integrated from the last pose (the buffer holds it).
+  EXPECT_NEAR(m.Predict(12.0).theta, 1.0, 1e-9);
+  // Without odometry over the interval there is no drift to report.
+  EXPECT_EQ(m.OdometryDrift(20.0).sigma_xy, 0.0);
+}
+
 TEST(MotionModelTest, DeskewOnRotatingVehicle) {
   // A point fixed in the map, seen 0.05 s before the scan end from a vehicle
   // turning at 1.4 rad/s with the LiDAR 0.5 m ahead: de-skew must move it to

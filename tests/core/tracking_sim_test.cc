@@ -30,7 +30,7 @@ struct TrackStats {
   double share() const { return in_view ? static_cast<double>(in_view_localized) / in_view : 0.0; }
 };
 
-TrackStats Drive(const std::string& name, uint64_t seed, bool odometry) {
+TrackStats Drive(const std::string& name, uint64_t seed, bool odometry, const LocalizerOptions& options = {}) {
   TrackStats st;
   sim::ScenarioParams params;
   params.seed = seed;
@@ -38,7 +38,7 @@ TrackStats Drive(const std::string& name, uint64_t seed, bool odometry) {
   EXPECT_TRUE(s.ok()) << s.status().message();
   if (!s.ok()) return st;
   auto loc =
-      Localizer::Create({}, s->map, s->init_map ? &*s->init_map : nullptr, s->nominal_mount.T_vehicle_lidar);
+      Localizer::Create(options, s->map, s->init_map ? &*s->init_map : nullptr, s->nominal_mount.T_vehicle_lidar);
   EXPECT_TRUE(loc.ok()) << loc.status().message();
   if (!loc.ok()) return st;
   const std::vector<OdomSample> odom =
@@ -134,6 +134,24 @@ TEST(TrackingSimTest, BackingOutOfTheRecoveryCorridorRelocksWithItsOwnTwist) {
   EXPECT_EQ(st.false_confidence, 0);
   ASSERT_EQ(st.relock.size(), 10u);
   for (double t : st.relock) EXPECT_LT(t, 2.0);
+}
+
+TEST(TrackingSimTest, WithOdometryTheRecoveryCorridorRelocksFromDeadReckoning) {
+  // Back out of the corridor after 9.6 s blind: the odometry's dead-reckoned
+  // pose is 40 mm off, its drift model says 0.35 m per axis, and the 3-5
+  // reflectors at 8-15 m are fused with it. Measured (seed 1): every lock
+  // 0.10 s after the first scan with 3 in view; 1.60 s when it was not used
+  // (global initialization refused them as weak or ambiguous). Margin: the
+  // issue's 0.25 s.
+  const TrackStats st = Drive("recovery", 1, true);
+  EXPECT_EQ(st.false_confidence, 0);
+  ASSERT_EQ(st.relock.size(), 10u);
+  for (double t : st.relock) EXPECT_LT(t, 0.25);
+  LocalizerOptions off;
+  off.tracking.dead_reckoning_max_sigma = 0.0;
+  const TrackStats before = Drive("recovery", 1, true, off);
+  ASSERT_EQ(before.relock.size(), 10u);
+  for (double t : before.relock) EXPECT_GT(t, 1.0);
 }
 
 }  // namespace

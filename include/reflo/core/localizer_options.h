@@ -144,6 +144,10 @@ struct MotionOptions {
   // ... and with odometry (its speed and yaw-rate errors, scale error included):
   double sigma_odom_velocity = 0.03;  // m/s
   double sigma_odom_yaw_rate = 0.01;  // rad/s
+  // ... and over a blind stretch, dead reckoning's drift (MotionModel::OdometryDrift), 1-sigma:
+  double odom_scale_sigma = 0.02;     // fraction of the distance driven (the simulator's scale error is 0.01)
+  double odom_yaw_per_metre = 0.002;  // rad per metre driven (0.11 deg/m)
+  double odom_yaw_scale_sigma = 0.02; // fraction of the angle turned
 
   Status Validate() const;
 };
@@ -159,6 +163,12 @@ struct TrackingOptions {
   double reloc_radius = 1.5;          // m around the predicted LiDAR position
   double reloc_radius_growth = 1.0;   // m per second since the last fix
   double reloc_max_radius = 5.0;      // m
+  // Lost with odometry over the whole time since the last fix: the
+  // dead-reckoned pose is tracked from (gates from its covariance, the
+  // relocalization region 3 sigma) while its position 1-sigma (sqrt of the
+  // trace, LiDAR frame) is at most this; beyond it, and without odometry,
+  // only initialization on the whole map. 0 turns it off. m.
+  double dead_reckoning_max_sigma = 1.0;
   // Weak scans: 2+ matches whose geometry alone does not pass the position
   // sigma gate are fused with the prediction (its covariance as a prior) when
   // the prediction is good; the fused covariance decides status 3 or 4.

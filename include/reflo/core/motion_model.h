@@ -77,6 +77,13 @@ class MotionModel {
   Pose2 Predict(double t) const;
   // Uncertainty that Predict(t) adds to the last pose's.
   PredictionNoise Noise(double t) const;
+  // The drift of odometry dead reckoning from the last pose to t, from the
+  // distance driven and the angle turned (odom_scale_sigma,
+  // odom_yaw_per_metre, odom_yaw_scale_sigma): Noise's per-second odometry
+  // sigmas suit one scan, but over a blind stretch of seconds they grow with
+  // time even where the vehicle stands or drives straight. Zero without
+  // odometry over that interval.
+  PredictionNoise OdometryDrift(double t) const;
 
  private:
   // The pose history's motion, fitted once per AddPose.
@@ -90,9 +97,13 @@ class MotionModel {
   void Fit();
   Eigen::Vector3d HistoryTwist(double t, bool with_accel) const;
   double Decay(double t) const;
+  // f(sample, seconds) for each piece of the piecewise-constant odometry over (t0, t].
+  template <typename F>
+  void ForEachOdometryPiece(double t0, double t, F&& f) const;
 
   static constexpr int kMaxPoses = 16;
-  static constexpr int kMaxOdom = 512;
+  // 41 s at 50 Hz: dead reckoning through a blind stretch integrates from the last fix.
+  static constexpr int kMaxOdom = 2048;
   MotionOptions options_;
   std::array<double, kMaxPoses> pose_stamps_{};
   std::array<Pose2, kMaxPoses> poses_{};
