@@ -127,8 +127,10 @@ void LocalizerImpl::Initialize(double stamp) {
     Pose2 T_map_vehicle;
     Attempt attempt = Solve(init.T_map_lidar, options_.matching.prediction_sigma_xy,
                             options_.matching.prediction_sigma_theta, &T_map_vehicle);
+    TwistPrior prior;
+    const bool has_prior = CandidateTwist(&prior);
     const std::optional<Eigen::Vector3d> scan_twist =
-        SolveWithScanTwist(stamp, init.T_map_lidar, &attempt, &T_map_vehicle);
+        SolveWithScanTwist(stamp, init.T_map_lidar, has_prior ? &prior : nullptr, &attempt, &T_map_vehicle);
     bool ok = attempt == Attempt::kOk;
     Eigen::Matrix3d cov = fix_cov_;
     if (!ok && from_init_map && init.rms <= options_.status.normal_rms) {
@@ -144,6 +146,7 @@ void LocalizerImpl::Initialize(double stamp) {
       ok = true;
     }
     if (ok) {
+      ClearInitCandidates();
       motion_.Reset(/*carry_velocity=*/true);
       if (scan_twist) motion_.SeedTwist(stamp, *scan_twist);
       failures_ = 0;
@@ -153,6 +156,7 @@ void LocalizerImpl::Initialize(double stamp) {
       return;
     }
     reason = ReasonOf(attempt);
+    AddInitCandidate(stamp, init.T_map_lidar * T_lidar_vehicle_);
   }
   ClearFix();
   result_.reason = DetectionReason(reason);

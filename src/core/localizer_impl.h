@@ -8,6 +8,7 @@
 #define REFLO_SRC_CORE_LOCALIZER_IMPL_H_
 
 #include <Eigen/Core>
+#include <array>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -125,6 +126,15 @@ class LocalizerImpl final : public Localizer {
   // than this many sigmas (Mahalanobis, all three components).
   static constexpr double kScanTwistGate = 3.0;
 
+  // Initialization hypotheses kept for CandidateTwist: at most this many, s apart at most, at least
+  // this many over at least this span (s); the floors of its sigmas (m/s, rad/s).
+  static constexpr int kMaxCandidates = 6;
+  static constexpr double kMaxCandidateGap = 0.16;
+  static constexpr int kMinCandidates = 3;
+  static constexpr double kMinCandidateSpan = 0.095;
+  static constexpr double kCandidateSpeedSigmaFloor = 0.1;
+  static constexpr double kCandidateYawRateSigmaFloor = 0.03;
+
   void ClearFix();
 
   // The reason when too few detections explain a failure better than `otherwise`.
@@ -175,8 +185,27 @@ class LocalizerImpl final : public Localizer {
   // twist (EstimateScanTwist) de-skews it and it is solved again. *attempt and
   // *T_map_vehicle are the first solve's on entry, the better of the two on
   // return; the twist is returned when the second won.
-  std::optional<Eigen::Vector3d> SolveWithScanTwist(double stamp, const Pose2& T_init_lidar, Attempt* attempt,
-                                                    Pose2* T_map_vehicle);
+  // prior: the twist the recent initialization hypotheses moved with
+  // (CandidateTwist), when there is one; else a weak prior about the de-skew twist.
+  struct TwistPrior {
+    Eigen::Vector3d twist = Eigen::Vector3d::Zero();
+    Eigen::Vector3d sigma = Eigen::Vector3d::Zero();
+  };
+  std::optional<Eigen::Vector3d> SolveWithScanTwist(double stamp, const Pose2& T_init_lidar, const TwistPrior* prior,
+                                                    Attempt* attempt, Pose2* T_map_vehicle);
+
+  // While initialization locks on scans whose fixes are refused (weak
+  // geometry, a bent scan), their hypotheses are kept: successive ones share
+  // the bias that the unknown motion bends into each scan, so their
+  // differences measure that motion. Backing straight at 1.5 m/s with the
+  // reflectors symmetric about the scan's seam bends a scan as a yaw rate
+  // would, and the scan's own twist cannot tell the two apart
+  // (corridor_exit's reverse leg: speed sigma about 2 m/s).
+  void AddInitCandidate(double stamp, const Pose2& T_map_vehicle);
+  void ClearInitCandidates() { num_candidates_ = 0; }
+  // The mean twist of the kept hypotheses (at least kMinCandidates over
+  // kMinCandidateSpan) with its sigma from their scatter; false without.
+  bool CandidateTwist(TwistPrior* prior) const;
 
   // timed_: matches_ as measured, for the scan's own yaw rate or twist.
   void BuildTimedMatches();
@@ -248,6 +277,10 @@ class LocalizerImpl final : public Localizer {
   TrackState state_ = TrackState::kUninitialized;
   int failures_ = 0;
   bool lost_tentative_ = false;  // tracking again after status 5, but not confirmed yet
+  std::array<Pose2, kMaxCandidates> candidates_{};  // T_map_vehicle of refused initialization fixes
+  std::array<double, kMaxCandidates> candidate_stamps_{};
+  int candidate_head_ = 0;  // where the next one goes
+  int num_candidates_ = 0;
   double beam_step_ = 0.0;       // rad, |angle_increment| of the current scan
   const double reflector_radius_ = options_.extraction.reflector_radius;  // m
   // Covariance of the track's last pose (T_map_vehicle: x, y, theta), and of the last solved fix.

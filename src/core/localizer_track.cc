@@ -194,7 +194,8 @@ bool LocalizerImpl::AliasWithin(double radius) {
 }
 
 bool LocalizerImpl::PriorIsGood(double stamp, const Eigen::Matrix3d& P_lidar, double max_sigma) const {
-  if (!motion_.HasVelocity(stamp)) return false;
+  // A twist the scans measured of themselves (SeedTwist) is a velocity too.
+  if (!motion_.HasVelocity(stamp) && !motion_.HasSeededTwist()) return false;
   const double sigma = std::sqrt(std::max(0.0, P_lidar(0, 0) + P_lidar(1, 1)));
   return sigma <= max_sigma;
 }

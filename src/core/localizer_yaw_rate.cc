@@ -159,7 +159,8 @@ bool LocalizerImpl::RedeskewFromFix(double stamp, double dt, const Pose2& T_pred
 // de-skews it and it is solved again; the better fit is kept, and its
 // covariance includes the twist's uncertainty.
 std::optional<Eigen::Vector3d> LocalizerImpl::SolveWithScanTwist(double stamp, const Pose2& T_init_lidar,
-                                                                 Attempt* attempt, Pose2* T_map_vehicle) {
+                                                                 const TwistPrior* prior, Attempt* attempt,
+                                                                 Pose2* T_map_vehicle) {
   // Odometry de-skews well; a lost track's old poses measured a velocity seconds ago.
   if (options_.motion.deskew != DeskewMode::kPerBeam || motion_.OdometryCovers(stamp - kScanPeriod, stamp)) {
     return std::nullopt;
@@ -172,11 +173,12 @@ std::optional<Eigen::Vector3d> LocalizerImpl::SolveWithScanTwist(double stamp, c
   matcher_.AssociateWithSigma(points_, T_start, sxy, sth, &matches_);
   BuildTimedMatches();
   const MotionOptions& mo = options_.motion;
-  const Eigen::Vector3d prior_sigma(mo.max_speed / 3.0, mo.max_speed / 3.0, mo.max_yaw_rate / 3.0);
+  const Eigen::Vector3d prior_sigma =
+      prior ? prior->sigma : Eigen::Vector3d(mo.max_speed / 3.0, mo.max_speed / 3.0, mo.max_yaw_rate / 3.0);
   ScanTwistFit fit;
   bool use = static_cast<int>(timed_.size()) >= kMinScanTwistMatches &&
-             EstimateScanTwist(timed_.data(), static_cast<int>(timed_.size()), stamp, used, prior_sigma, T_start,
-                               T_vehicle_lidar_, &fit) &&
+             EstimateScanTwist(timed_.data(), static_cast<int>(timed_.size()), stamp, prior ? prior->twist : used,
+                               prior_sigma, T_start, T_vehicle_lidar_, &fit) &&
              std::sqrt(fit.twist_cov(0, 0) + fit.twist_cov(1, 1)) <= kMaxScanTwistSpeedSigma &&
              fit.twist.head<2>().norm() <= mo.max_speed && std::abs(fit.twist.z()) <= mo.max_yaw_rate;
   // Only a twist the scan plainly shows: free, it also fits the noise of a
@@ -211,6 +213,48 @@ std::optional<Eigen::Vector3d> LocalizerImpl::SolveWithScanTwist(double stamp, c
   ClearFix();
   *attempt = Solve(T_init_lidar, sxy, sth, T_map_vehicle);
   return std::nullopt;
+}
+
+void LocalizerImpl::AddInitCandidate(double stamp, const Pose2& T_map_vehicle) {
+  if (num_candidates_ > 0) {
+    const int last = (candidate_head_ + kMaxCandidates - 1) % kMaxCandidates;
+    const double dt = stamp - candidate_stamps_[last];
+    // A hypothesis the vehicle could not have driven to, or one too far apart in time, starts afresh.
+    if (!(dt > 0.0) || dt > kMaxCandidateGap || IsJump(T_map_vehicle, candidates_[last], dt)) num_candidates_ = 0;
+  }
+  candidates_[candidate_head_] = T_map_vehicle;
+  candidate_stamps_[candidate_head_] = stamp;
+  candidate_head_ = (candidate_head_ + 1) % kMaxCandidates;
+  num_candidates_ = std::min(num_candidates_ + 1, kMaxCandidates);
+}
+
+bool LocalizerImpl::CandidateTwist(TwistPrior* prior) const {
+  if (num_candidates_ < kMinCandidates) return false;
+  const int newest = (candidate_head_ + kMaxCandidates - 1) % kMaxCandidates;
+  const int oldest = (candidate_head_ + kMaxCandidates - num_candidates_) % kMaxCandidates;
+  const double span = candidate_stamps_[newest] - candidate_stamps_[oldest];
+  if (!(span >= kMinCandidateSpan)) return false;
+  const Pose2 T_old_new = candidates_[oldest].inverse() * candidates_[newest];
+  // The mean twist over the span, in the frame of the middle of it.
+  const Eigen::Vector3d twist = LogSE2(T_old_new) / span;
+  // Its noise from how far the hypotheses between stray from that motion.
+  double sum_xy = 0.0, sum_th = 0.0;
+  int n = 0;
+  for (int k = 1; k + 1 < num_candidates_; ++k) {
+    const int i = (oldest + k) % kMaxCandidates;
+    const Pose2 expected = candidates_[oldest] * ExpSE2(twist, candidate_stamps_[i] - candidate_stamps_[oldest]);
+    sum_xy += (candidates_[i].translation() - expected.translation()).squaredNorm() / 2.0;
+    const double dth = NormalizeAngle(candidates_[i].theta - expected.theta);
+    sum_th += dth * dth;
+    ++n;
+  }
+  const double s_xy = n > 0 ? std::sqrt(sum_xy / n) : 0.0, s_th = n > 0 ? std::sqrt(sum_th / n) : 0.0;
+  // Two ends, each that noisy, over the span; with floors for a lucky spread.
+  const double sv = std::max(kCandidateSpeedSigmaFloor, std::sqrt(2.0) * s_xy / span);
+  const double sw = std::max(kCandidateYawRateSigmaFloor, std::sqrt(2.0) * s_th / span);
+  prior->twist = twist;
+  prior->sigma = Eigen::Vector3d(sv, sv, sw);
+  return twist.allFinite();
 }
 
 // timed_: matches_ as measured (each detection at its own beam time) with its centre's noise.

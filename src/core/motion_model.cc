@@ -49,6 +49,7 @@ void MotionModel::Reset(bool carry_velocity) {
   } else if (!carry_velocity) {
     has_carried_ = false;
   }
+  seeded_ = false;
   num_poses_ = 0;
   pose_head_ = 0;
   kin_ = Kinematics();
@@ -59,6 +60,7 @@ void MotionModel::SeedTwist(double stamp, const Eigen::Vector3d& twist_vehicle) 
   carried_twist_ = twist_vehicle;
   carried_stamp_ = stamp;
   has_carried_ = true;
+  seeded_ = true;
 }
 
 double MotionModel::last_stamp() const { return num_poses_ ? pose_stamps_[pose_head_] : 0.0; }

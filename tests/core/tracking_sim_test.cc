@@ -112,17 +112,23 @@ TEST(TrackingSimTest, UTurnSurveyWithoutOdometry) {
 }
 
 TEST(TrackingSimTest, CorridorExitKeepsConfidenceHonest) {
-  // Measured (seed 1): 88.0 % LiDAR only, 97.1 % with odometry; false confidence 0 both
-  // (seeds 1-3; before init.max_tentative_sigma seed 3 had one fix 119 mm off). Margins: 3 points.
+  // Measured (seed 1): 96.6 % LiDAR only (88.0 % before the initialization
+  // hypotheses' twist; 96.4 % the worst of seeds 1-3), 97.1 % with odometry;
+  // false confidence 0 both (seeds 1-3; before init.max_tentative_sigma seed 3
+  // had one fix 119 mm off). The LiDAR-only bound is the 95 %; lock
+  // after the blind stretches 0.45 / 0.80 s (1.77 / 3.45 s before), margin 0.3 s.
   const TrackStats lidar = Drive("corridor_exit", 1, false);
   EXPECT_EQ(lidar.false_confidence, 0);
   EXPECT_EQ(lidar.unexplained, 0);
-  EXPECT_GT(lidar.share(), 0.85);
+  EXPECT_GE(lidar.share(), 0.95);
+  ASSERT_EQ(lidar.relock.size(), 2u);
+  for (double t : lidar.relock) EXPECT_LT(t, 1.1);
   const TrackStats odom = Drive("corridor_exit", 1, true);
   EXPECT_EQ(odom.false_confidence, 0);
   EXPECT_GT(odom.share(), 0.94);
   const TrackStats seed3 = Drive("corridor_exit", 3, false);
   EXPECT_EQ(seed3.false_confidence, 0);
+  EXPECT_GE(seed3.share(), 0.95);
 }
 
 TEST(TrackingSimTest, BackingOutOfTheRecoveryCorridorRelocksWithItsOwnTwist) {

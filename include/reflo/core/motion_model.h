@@ -46,6 +46,9 @@ class MotionModel {
   bool has_pose() const { return num_poses_ > 0; }
   // True when Twist(t) is measured (two poses, or odometry around t), not assumed or carried.
   bool HasVelocity(double t) const { return num_poses_ >= 2 || OdometryCovers(t, t); }
+  // True when the twist was seeded by SeedTwist (a scan's own, measured by
+  // the scans) and not yet replaced by two poses.
+  bool HasSeededTwist() const { return seeded_ && has_carried_; }
   // True when odometry samples cover [t0, t1].
   bool OdometryCovers(double t0, double t1) const;
   double last_stamp() const;
@@ -111,6 +114,7 @@ class MotionModel {
   int num_poses_ = 0;
   Kinematics kin_;
   bool has_carried_ = false;
+  bool seeded_ = false;  // the carried twist came from SeedTwist
   Eigen::Vector3d carried_twist_ = Eigen::Vector3d::Zero();  // at carried_stamp_
   double carried_stamp_ = 0.0;
   std::array<OdomSample, kMaxOdom> odom_{};
