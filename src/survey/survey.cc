@@ -1,6 +1,7 @@
 // The survey pipeline (survey.h).
 #include "reflo/survey/survey.h"
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -95,6 +96,46 @@ ReflectorMap Transformed(const ReflectorMap& map, const Pose2& T) {
 }
 
 }  // namespace
+
+std::vector<int> MergeCoincident(double merge_distance, std::vector<SurveyedReflector>* reflectors) {
+  std::vector<int> merged;
+  std::vector<SurveyedReflector>& r = *reflectors;
+  for (size_t i = 0; i < r.size(); ++i) {
+    for (size_t j = i + 1; j < r.size();) {
+      if ((r[i].position - r[j].position).norm() >= merge_distance) {
+        ++j;
+        continue;
+      }
+      // Two estimates of one reflector from disjoint observations: combined
+      // by their information where both have it, else by their counts.
+      SurveyedReflector& a = r[i];
+      const SurveyedReflector& b = r[j];
+      if (a.anchor || b.anchor) {
+        // An anchor is held at its surveyed coordinates.
+        if (!a.anchor) {
+          a.position = b.position;
+          a.covariance = b.covariance;
+          a.has_sigma = b.has_sigma;
+        }
+      } else if (a.has_sigma && b.has_sigma && a.covariance.determinant() > 0.0 &&
+                 b.covariance.determinant() > 0.0) {
+        const Eigen::Matrix2d ia = a.covariance.inverse(), ib = b.covariance.inverse();
+        a.covariance = (ia + ib).inverse();
+        a.position = a.covariance * (ia * a.position + ib * b.position);
+      } else {
+        const double wa = std::max(1, a.observations), wb = std::max(1, b.observations);
+        a.position = (wa * a.position + wb * b.position) / (wa + wb);
+        a.has_sigma = false;
+      }
+      a.observations += b.observations;
+      a.sightings += b.sightings;
+      a.anchor = a.anchor || b.anchor;
+      merged.push_back(b.landmark);
+      r.erase(r.begin() + j);
+    }
+  }
+  return merged;
+}
 
 std::vector<std::string> SurveyWarnings(const refine::RefineResult& refined) {
   // Refine's advice, --add_new, is no option of survey's: here the unmapped ones are bright
@@ -258,6 +299,7 @@ StatusOr<SurveyResult> RunSurvey(const SurveyInputs& in, const ProgressFn& progr
     if (it != landmark_by_id.end()) r.sightings = it->second->sightings;
     out.reflectors.push_back(r);
   }
+  out.merged = MergeCoincident(in.survey.slam.merge_distance, &out.reflectors);
   // Order of first sighting.
   std::stable_sort(out.reflectors.begin(), out.reflectors.end(), [&](const SurveyedReflector& a, const SurveyedReflector& b) {
     return landmark_by_id[a.landmark]->first_seen < landmark_by_id[b.landmark]->first_seen;
@@ -316,6 +358,11 @@ StatusOr<SurveyResult> RunSurvey(const SurveyInputs& in, const ProgressFn& progr
     if (odo[l] > 1.0) out.odometry_scale[l] = driven[l] / odo[l];
   }
   out.warnings = SurveyWarnings(out.refined);
+  if (!out.merged.empty()) {
+    out.warnings.push_back(std::to_string(out.merged.size()) +
+                           " landmark pair(s) placed by the batch solve closer than survey.slam.merge_distance were "
+                           "merged: one reflector the front end had made twice (its drift between two visits)");
+  }
   if (!out.undetermined.empty()) {
     out.warnings.push_back(std::to_string(out.undetermined.size()) +
                            " landmark(s) of the front end were left out of the map: the batch solve could not "

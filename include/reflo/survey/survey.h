@@ -79,6 +79,7 @@ struct SurveyResult {
   std::vector<TrackedScan> track;  // front end, in the output frame
   std::vector<double> odometry_scale;  // per log: refined distance / odometry distance (NaN without odometry)
   std::vector<int> undetermined;       // front-end landmark ids left out: the batch could not place them
+  std::vector<int> merged;             // front-end landmark ids merged into another the batch placed on top of it
   std::vector<int> drawing_not_found;  // drawing ids
   std::vector<int> not_on_drawing;     // output ids
   Pose2 T_drawing_survey;
@@ -90,6 +91,14 @@ using ProgressFn = std::function<void(const std::string&)>;
 // A survey's warnings from its batch solve's: refine's, but its count of
 // unmapped reflectors (advice to use refine's --add_new) in a survey's words.
 std::vector<std::string> SurveyWarnings(const refine::RefineResult& refined);
+
+// The front end merges landmarks closer than slam.merge_distance, but two it
+// made on two visits with a drifted pose between (a regular layout's long
+// aisles) can be further apart there and land on one reflector in the batch
+// solve (survey_warehouse: 4 pairs 4-28 mm apart). Such pairs are merged
+// here: positions combined by their information (an anchor keeps its
+// coordinates). Returns the landmark ids merged away.
+std::vector<int> MergeCoincident(double merge_distance, std::vector<SurveyedReflector>* reflectors);
 
 // kInvalidInput when the drives cannot determine a map (too few landmarks,
 // anchors never recognized, a drawing that matches nothing).
