@@ -274,9 +274,28 @@ PredictionNoise MotionModel::Noise(double t) const {
 
 Eigen::Vector2d DeskewToEnd(const Eigen::Vector2d& p_lidar, double t_beam, double t_end,
                             const Eigen::Vector3d& twist, const Pose2& T_vehicle_lidar) {
-  // T_end_beam: the vehicle at beam time expressed in the vehicle frame at t_end.
-  const Pose2 T_end_beam = ExpSE2(twist, t_beam - t_end);
-  return T_vehicle_lidar.inverse() * (T_end_beam * (T_vehicle_lidar * p_lidar));
+  // T_vehicle_lidar^-1 * T_end_beam * T_vehicle_lidar * p, with T_end_beam =
+  // ExpSE2(twist, t_beam - t_end) the vehicle at beam time in the vehicle
+  // frame at t_end. Written out: it runs for every match in every step of the
+  // scan-twist fits, where composing Pose2s took five sincos instead of two.
+  const double dt = t_beam - t_end;
+  const double th = twist.z() * dt;
+  const double s = std::sin(th), c = std::cos(th);
+  double a, b;
+  if (std::abs(th) < 1e-6) {
+    a = 1.0 - th * th / 6.0;
+    b = th / 2.0;
+  } else {
+    a = s / th;
+    b = (1.0 - c) / th;
+  }
+  const double ux = twist.x() * dt, uy = twist.y() * dt;
+  const double cm = std::cos(T_vehicle_lidar.theta), sm = std::sin(T_vehicle_lidar.theta);
+  const double vx = cm * p_lidar.x() - sm * p_lidar.y() + T_vehicle_lidar.x;
+  const double vy = sm * p_lidar.x() + cm * p_lidar.y() + T_vehicle_lidar.y;
+  const double ex = c * vx - s * vy + (a * ux - b * uy) - T_vehicle_lidar.x;
+  const double ey = s * vx + c * vy + (b * ux + a * uy) - T_vehicle_lidar.y;
+  return {cm * ex + sm * ey, -sm * ex + cm * ey};
 }
 
 }  // namespace reflo

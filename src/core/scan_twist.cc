@@ -43,9 +43,9 @@ Eigen::Vector2d DeskewedToEnd(const TimedMatch& m, double yaw_rate, double yaw_a
 // The point residual in the LiDAR frame at t_end, e = p_end + R^T (t - p_map),
 // whitened along the ray (range) and across it (bearing); d_theta (may be
 // null) is de/dtheta before whitening.
-Eigen::Vector2d Whitened(const TimedMatch& m, const Eigen::Vector2d& p_end, const double* q,
+// c, s: cos and sin of q[2] (the Jacobian's differences share them).
+Eigen::Vector2d Whitened(const TimedMatch& m, const Eigen::Vector2d& p_end, const double* q, double c, double s,
                          Eigen::Matrix2d* W, Eigen::Vector2d* d_theta) {
-  const double c = std::cos(q[2]), s = std::sin(q[2]);
   const Eigen::Vector2d a(q[0] - m.p_map.x(), q[1] - m.p_map.y());
   const Eigen::Vector2d e = p_end + Eigen::Vector2d(c * a.x() + s * a.y(), -s * a.x() + c * a.y());
   if (d_theta != nullptr) *d_theta = Eigen::Vector2d(-s * a.x() + c * a.y(), -c * a.x() - s * a.y());
@@ -62,10 +62,9 @@ Eigen::Vector2d Whitened(const TimedMatch& m, const Eigen::Vector2d& p_end, cons
 // residual is nearly linear in them over a 50 ms scan; central ones cost a
 // third of a turning scan's step).
 template <int N, typename EndPoint>
-void WhitenedJacobian(const TimedMatch& m, const double* q, const Eigen::Matrix2d& W, const Eigen::Vector2d& d_theta,
-                      const Eigen::Vector2d& residual, const double* steps, const EndPoint& p_end_at,
-                      Eigen::Matrix<double, 2, N>* jacobian) {
-  const double c = std::cos(q[2]), s = std::sin(q[2]);
+void WhitenedJacobian(const TimedMatch& m, const double* q, double c, double s, const Eigen::Matrix2d& W,
+                      const Eigen::Vector2d& d_theta, const Eigen::Vector2d& residual, const double* steps,
+                      const EndPoint& p_end_at, Eigen::Matrix<double, 2, N>* jacobian) {
   Eigen::Matrix2d Rt;
   Rt << c, s, -s, c;
   jacobian->template leftCols<2>() = W * Rt;
@@ -75,7 +74,7 @@ void WhitenedJacobian(const TimedMatch& m, const double* q, const Eigen::Matrix2
     double qp[N];
     for (int j = 0; j < N; ++j) qp[j] = q[j];
     qp[k] += steps[k];
-    jacobian->col(k) = (Whitened(m, p_end_at(qp), qp, &W_unused, nullptr) - residual) / steps[k];
+    jacobian->col(k) = (Whitened(m, p_end_at(qp), qp, c, s, &W_unused, nullptr) - residual) / steps[k];
   }
 }
 
@@ -87,9 +86,10 @@ void ScanTwistResidual(const TimedMatch& m, const double* q, double t_end, doubl
   const Eigen::Vector2d p_end = DeskewedToEnd(m, q[3], q[4], t_end, t_ref, twist, T_vehicle_lidar);
   Eigen::Matrix2d W;
   Eigen::Vector2d d_theta;
-  *residual = Whitened(m, p_end, q, &W, &d_theta);
+  const double c = std::cos(q[2]), s = std::sin(q[2]);
+  *residual = Whitened(m, p_end, q, c, s, &W, &d_theta);
   if (jacobian == nullptr) return;
-  WhitenedJacobian<5>(m, q, W, d_theta, *residual, kStep, [&](const double* qp) {
+  WhitenedJacobian<5>(m, q, c, s, W, d_theta, *residual, kStep, [&](const double* qp) {
     return DeskewedToEnd(m, qp[3], qp[4], t_end, t_ref, twist, T_vehicle_lidar);
   }, jacobian);
 }
@@ -151,10 +151,11 @@ void ScanTwistFullResidual(const TimedMatch& m, const double* q, double t_end, c
   const Eigen::Vector2d p_end = DeskewToEnd(m.p_lidar, m.time, t_end, twist, T_vehicle_lidar);
   Eigen::Matrix2d W;
   Eigen::Vector2d d_theta;
-  *residual = Whitened(m, p_end, q, &W, &d_theta);
+  const double c = std::cos(q[2]), s = std::sin(q[2]);
+  *residual = Whitened(m, p_end, q, c, s, &W, &d_theta);
   if (jacobian == nullptr) return;
   const double steps[6] = {0.0, 0.0, 0.0, kTwistStep, kTwistStep, kTwistStep};
-  WhitenedJacobian<6>(m, q, W, d_theta, *residual, steps, [&](const double* qp) {
+  WhitenedJacobian<6>(m, q, c, s, W, d_theta, *residual, steps, [&](const double* qp) {
     return DeskewToEnd(m.p_lidar, m.time, t_end, Eigen::Vector3d(qp[3], qp[4], qp[5]), T_vehicle_lidar);
   }, jacobian);
 }
