@@ -179,7 +179,9 @@ class SlamFrontEnd::Impl {
       if (!bootstrap && cand.Baseline() < opt_.min_baseline) continue;
       const Eigen::Vector2d mean = cand.Mean();
       if (!bootstrap && Suspect(mean, seen)) {
-        if (TryClosure(t_end, &T_map_lidar)) {
+        int tracked = 0;
+        for (size_t i = 0; i < p_end_.size(); ++i) tracked += match_of[i] >= 0;
+        if (TryClosure(t_end, tracked, &T_map_lidar)) {
           // The pose moved: the rest of this scan's candidates wait for the next scan.
           T_map_vehicle = T_map_lidar * mount_.T_vehicle_lidar.inverse();
           motion_.Reset(true);
@@ -553,7 +555,13 @@ class SlamFrontEnd::Impl {
   // Constellation match of this scan's detections against every landmark
   // near the tracked pose; on an unambiguous lock that moves the pose, the
   // pose and the landmarks made since the track left the matched ones are corrected.
-  bool TryClosure(double t, Pose2* T_map_lidar) {
+  // tracked: the detections the tracked pose matched in this scan. A closure
+  // must explain more of them: in a regular layout the constellation also
+  // locks on a few landmarks of a rack's other face (survey_warehouse seed 3:
+  // 5 landmarks, a 1.29 m shift across the rack, while the track, 28 mm off,
+  // matched 12; the true closures of seeds 1-3 explain 12 / 13 / 9 where the
+  // drifted track matched 9 / 10 / 7).
+  bool TryClosure(double t, int tracked, Pose2* T_map_lidar) {
     RefreshIndex();
     if (static_cast<int>(live_map_.reflectors.size()) < opt_.closure_min_inliers) return false;
     InitOptions io = loc_.init;
@@ -561,7 +569,9 @@ class SlamFrontEnd::Impl {
     SearchRegion region{T_map_lidar->translation(), opt_.closure_radius};
     const ConstellationMatch m =
         MatchConstellation(p_end_, live_map_, io, io.verify_gate, &region);
-    if (m.outcome != InitOutcome::kLocked || m.inliers < opt_.closure_min_inliers) return false;
+    if (m.outcome != InitOutcome::kLocked || m.inliers < opt_.closure_min_inliers || m.inliers <= tracked) {
+      return false;
+    }
     const Pose2 delta = m.T_map_points * T_map_lidar->inverse();  // map-frame correction
     const double shift = (m.T_map_points.translation() - T_map_lidar->translation()).norm();
     if (shift < opt_.closure_min_shift) return false;

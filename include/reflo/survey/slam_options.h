@@ -56,7 +56,8 @@ struct SlamOptions {
   // it becomes a landmark the scan is matched by constellation (pair lengths
   // and triangle angles, as the initializer does) against all landmarks, with
   // the LiDAR within closure_radius of its tracked position; a closure needs
-  // an unambiguous lock on at least closure_min_inliers landmarks that moves
+  // an unambiguous lock on at least closure_min_inliers landmarks, and on more
+  // of the scan's detections than the tracked pose matched, that moves
   // the pose by at least closure_min_shift. Smaller drifts are left to the
   // gated association and the batch solve: on the 300-reflector warehouse a
   // 3 cm limit made 14 closures whose corrections warped the map.
