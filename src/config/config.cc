@@ -413,6 +413,7 @@ void RefineFields(refine::RefineOptions* r, refine::FrontEndOptions* k, std::vec
 
       D("refine_keyframes", "keyframe_distance", &k->keyframe_distance),
       I("refine_keyframes", "min_reflector_keyframes", &k->min_reflector_keyframes),
+      I("refine_keyframes", "sparse_view_matched", &k->sparse_view_matched),
       D("refine_keyframes", "min_keyframe_distance", &k->min_keyframe_distance),
       D("refine_keyframes", "keyframe_angle", &k->keyframe_angle),
       D("refine_keyframes", "turn_rate", &k->turn_rate),

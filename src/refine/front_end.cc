@@ -108,7 +108,8 @@ void FrontEnd::Process(const Scan& scan) {
     const double moved = (r.T_map_vehicle.translation() - last_keyframe_pose_.translation()).norm();
     const double turned = std::abs(NormalizeAngle(r.T_map_vehicle.theta - last_keyframe_pose_.theta));
     keyframe = moved >= options_.keyframe_distance || turned >= options_.keyframe_angle;
-    if (!keyframe && options_.min_reflector_keyframes > 0 && moved >= options_.min_keyframe_distance) {
+    if (!keyframe && options_.min_reflector_keyframes > 0 && r.matched <= options_.sparse_view_matched &&
+        moved >= options_.min_keyframe_distance) {
       for (const Association& a : *r.associations) {
         auto it = keyframe_sightings_.find(a.map_id);
         if (it == keyframe_sightings_.end() || it->second < options_.min_reflector_keyframes) {

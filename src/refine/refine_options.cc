@@ -86,8 +86,9 @@ Status FrontEndOptions::Validate() const {
         "must be > 0");
   }
   if (min_matched < 2) return Status::InvalidInput("front end option min_matched must be >= 2");
-  if (min_reflector_keyframes < 0 || !(min_keyframe_distance >= 0.0)) {
-    return Status::InvalidInput("front end options min_reflector_keyframes, min_keyframe_distance must be >= 0");
+  if (min_reflector_keyframes < 0 || sparse_view_matched < 0 || !(min_keyframe_distance >= 0.0)) {
+    return Status::InvalidInput(
+        "front end options min_reflector_keyframes, sparse_view_matched, min_keyframe_distance must be >= 0");
   }
   return Status::Ok();
 }

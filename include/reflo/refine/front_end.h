@@ -20,12 +20,16 @@ namespace reflo::refine {
 
 struct FrontEndOptions {
   double keyframe_distance = 0.2;  // m of travel between keyframes
-  // ... and more often where reflectors are few: a scan that moved at least
-  // min_keyframe_distance is a keyframe while one of its matched reflectors
-  // has fewer than min_reflector_keyframes keyframe sightings. A sparse
-  // corridor then keeps nearly every scan, a dense site as many as before.
-  // 0 = off.
-  int min_reflector_keyframes = 0;     // keyframes per reflector
+  // ... and more often where reflectors are few: a scan that matches at most
+  // sparse_view_matched reflectors and moved at least min_keyframe_distance
+  // is a keyframe while one of its matched reflectors has fewer than
+  // min_reflector_keyframes keyframe sightings. A corridor (about 11 matched
+  // per scan) then keeps nearly every scan, and its free reflectors reach
+  // 0.2-0.4 mm instead of 0.4-1.7; a dense site (about 31) keeps as many as
+  // before (every scan there would cost it 355 MB instead of 197).
+  // min_reflector_keyframes 0 = off.
+  int min_reflector_keyframes = 1000;   // keyframes per reflector
+  int sparse_view_matched = 15;         // matched reflectors
   double min_keyframe_distance = 0.01;  // m
   double keyframe_angle = 0.0349;  // rad of turn between keyframes (2 deg)
   double turn_rate = 0.1;          // rad/s: at or above, every scan is a keyframe
