@@ -10,9 +10,9 @@
 
 namespace reflo::io_internal {
 
-StatusOr<ReflectorMap> ReadYamlMap(const std::string& path);
-StatusOr<ReflectorMap> ReadSorlaMap(const std::string& path);
-StatusOr<ReflectorMap> ReadImkMap(const std::string& path);
+StatusOr<ReflectorMap> ReadYamlMap(const std::string& path, int min_reflectors);
+StatusOr<ReflectorMap> ReadSorlaMap(const std::string& path, int min_reflectors);
+StatusOr<ReflectorMap> ReadImkMap(const std::string& path, int min_reflectors);
 std::string FormatYamlMap(const ReflectorMap& map);
 std::string FormatSorlaMap(const ReflectorMap& map);
 
@@ -20,8 +20,8 @@ std::string FormatSorlaMap(const ReflectorMap& map);
 // duplicate); `first_line` remembers where each id was seen.
 Status CheckReflector(const std::string& path, long line, const Reflector& r,
                       std::unordered_map<int, long>* first_line);
-// The whole-map rules: at least 3 reflectors.
-Status CheckMap(const std::string& path, const ReflectorMap& map);
+// The whole-map rules: at least min_reflectors reflectors.
+Status CheckMap(const std::string& path, const ReflectorMap& map, int min_reflectors = 3);
 
 inline constexpr char kMapHeader[] = "# reflo-map 1";
 inline constexpr int kMinReflectors = 3;

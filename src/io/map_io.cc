@@ -40,11 +40,11 @@ Status CheckReflector(const std::string& path, long line, const Reflector& r,
   return Status::Ok();
 }
 
-Status CheckMap(const std::string& path, const ReflectorMap& map) {
-  if (static_cast<int>(map.reflectors.size()) < kMinReflectors) {
+Status CheckMap(const std::string& path, const ReflectorMap& map, int min_reflectors) {
+  if (static_cast<int>(map.reflectors.size()) < min_reflectors) {
     return InputError(path, 0,
                       "has " + std::to_string(map.reflectors.size()) + " reflectors; a map needs at least " +
-                          std::to_string(kMinReflectors));
+                          std::to_string(min_reflectors));
   }
   return Status::Ok();
 }
@@ -69,7 +69,9 @@ MapFormat FormatOf(const std::string& path) {
 
 }  // namespace
 
-StatusOr<ReflectorMap> ReadMap(const std::string& path) {
+StatusOr<ReflectorMap> ReadMap(const std::string& path) { return ReadMap(path, io_internal::kMinReflectors); }
+
+StatusOr<ReflectorMap> ReadMap(const std::string& path, int min_reflectors) {
   const MapFormat format = FormatOf(path);
   if (format == MapFormat::kUnknown) {
     return io_internal::InputError(path, 0, "unknown map extension (expected .yaml, .yml, .txt or .imk)");
@@ -78,11 +80,11 @@ StatusOr<ReflectorMap> ReadMap(const std::string& path) {
   if (!s.ok()) return s;
   switch (format) {
     case MapFormat::kYaml:
-      return io_internal::ReadYamlMap(path);
+      return io_internal::ReadYamlMap(path, min_reflectors);
     case MapFormat::kSorla:
-      return io_internal::ReadSorlaMap(path);
+      return io_internal::ReadSorlaMap(path, min_reflectors);
     default:
-      return io_internal::ReadImkMap(path);
+      return io_internal::ReadImkMap(path, min_reflectors);
   }
 }
 

@@ -44,7 +44,7 @@ Status ParseReflectorRow(const std::string& path, long line, const std::vector<s
 
 }  // namespace
 
-StatusOr<ReflectorMap> ReadSorlaMap(const std::string& path) {
+StatusOr<ReflectorMap> ReadSorlaMap(const std::string& path, int min_reflectors) {
   auto lines = LineReader::Open(path);
   if (!lines.ok()) return lines.status();
   ReflectorMap map;
@@ -66,12 +66,12 @@ StatusOr<ReflectorMap> ReadSorlaMap(const std::string& path) {
     map.reflectors.push_back(r);
   }
   Status s = (*lines)->status();
-  if (s.ok()) s = CheckMap(path, map);
+  if (s.ok()) s = CheckMap(path, map, min_reflectors);
   if (!s.ok()) return s;
   return map;
 }
 
-StatusOr<ReflectorMap> ReadImkMap(const std::string& path) {
+StatusOr<ReflectorMap> ReadImkMap(const std::string& path, int min_reflectors) {
   auto lines = LineReader::Open(path);
   if (!lines.ok()) return lines.status();
   ReflectorMap map;
@@ -104,7 +104,7 @@ StatusOr<ReflectorMap> ReadImkMap(const std::string& path) {
     map.reflectors.push_back(r);
   }
   Status s = (*lines)->status();
-  if (s.ok()) s = CheckMap(path, map);
+  if (s.ok()) s = CheckMap(path, map, min_reflectors);
   if (!s.ok()) return s;
   return map;
 }

@@ -7,7 +7,7 @@
 
 namespace reflo::io_internal {
 
-StatusOr<ReflectorMap> ReadYamlMap(const std::string& path) {
+StatusOr<ReflectorMap> ReadYamlMap(const std::string& path, int min_reflectors) {
   Status s = CheckVersionLine(path, kMapHeader);
   if (!s.ok()) return s;
   auto root = LoadYaml(path);
@@ -51,7 +51,7 @@ StatusOr<ReflectorMap> ReadYamlMap(const std::string& path) {
     if (!s.ok()) return s;
     map.reflectors.push_back(r);
   }
-  s = CheckMap(path, map);
+  s = CheckMap(path, map, min_reflectors);
   if (!s.ok()) return s;
   return map;
 }

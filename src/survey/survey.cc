@@ -8,6 +8,7 @@
 #include <map>
 #include <memory>
 
+#include "reflo/core/pose_solver.h"
 #include "reflo/survey/constellation.h"
 
 namespace reflo::survey {
@@ -18,6 +19,18 @@ void Say(const ProgressFn& p, const std::string& line) {
   if (p) p(line);
 }
 
+
+// The rigid match of surveyed points to the drawing; an error when it does not lock.
+Status MatchDrawing(const std::vector<Eigen::Vector2d>& points, const ReflectorMap& drawing,
+                    const SurveyOptions& o, ConstellationMatch* match) {
+  *match = MatchConstellation(points, drawing, ConstellationOptions(o.drawing_pair_tolerance, o.drawing_tolerance, 3),
+                              o.drawing_tolerance);
+  if (match->outcome != InitOutcome::kLocked) {
+    return Status::InvalidInput(std::string("--drawing: the surveyed reflectors do not match the drawing (") +
+                                ToString(match->outcome) + ")");
+  }
+  return Status::Ok();
+}
 
 // Anchors in the landmarks' frame: by constellation, or (with --initial_pose,
 // whose frame is already the anchors') by proximity. Returns T_out_front and
@@ -30,14 +43,15 @@ StatusOr<Pose2> LocateAnchors(const SurveyInputs& in, const ReflectorMap& front,
   for (const Reflector& r : anchors.reflectors) points.push_back(r.position);
   Pose2 T_front_anchor;
   ConstellationMatch m;
-  if (in.initial_pose) {
+  // Each anchor, placed in the landmarks' frame by T_front_anchor, takes the nearest unused landmark within gate.
+  auto by_proximity = [&](const Pose2& T, double gate) {
     m.map_index.assign(points.size(), -1);
     std::vector<char> used(front.reflectors.size(), 0);
     for (size_t a = 0; a < points.size(); ++a) {
       int best = -1;
-      double best_d = 2.0 * o.anchor_gate;
+      double best_d = gate;
       for (size_t j = 0; j < front.reflectors.size(); ++j) {
-        const double d = (front.reflectors[j].position - points[a]).norm();
+        const double d = (front.reflectors[j].position - T * points[a]).norm();
         if (!used[j] && d < best_d) {
           best_d = d;
           best = static_cast<int>(j);
@@ -46,11 +60,35 @@ StatusOr<Pose2> LocateAnchors(const SurveyInputs& in, const ReflectorMap& front,
       if (best >= 0) used[best] = 1;
       m.map_index[a] = best;
     }
+  };
+  if (in.initial_pose) {
+    by_proximity(Pose2(), 2.0 * o.anchor_gate);
     T_front_anchor = Pose2();
+  } else if (anchors.reflectors.size() < 3 && in.drawing) {
+    // Two anchors fit a drive both ways round; the drawing's rigid fit to the
+    // landmarks says which way (the anchors are surveyed in the drawing's
+    // frame, which is off by at most its tolerance).
+    std::vector<Eigen::Vector2d> landmarks;
+    for (const Reflector& r : front.reflectors) landmarks.push_back(r.position);
+    ConstellationMatch d;
+    const Status drawn = MatchDrawing(landmarks, *in.drawing, o, &d);
+    if (!drawn.ok()) return drawn;
+    const Pose2 T_front_drawing = d.T_map_points.inverse();
+    by_proximity(T_front_drawing, o.anchor_gate + o.drawing_tolerance);
+    std::vector<PointPair> pairs;
+    for (size_t a = 0; a < points.size(); ++a) {
+      if (m.map_index[a] >= 0) pairs.push_back({points[a], front.reflectors[m.map_index[a]].position, 1.0});
+    }
+    T_front_anchor = T_front_drawing;
+    if (pairs.size() == 2 &&
+        SolveRigid2D(pairs.data(), static_cast<int>(pairs.size()), &T_front_anchor, nullptr) != SolveStatus::kOk) {
+      return Status::InvalidInput("--anchors: the two anchors coincide");
+    }
   } else {
     if (anchors.reflectors.size() < 3) {
       return Status::InvalidInput(
-          "--anchors: 2 anchors match a drive both ways round (turned by 180 deg); give 3 or more, or --initial_pose");
+          "--anchors: 2 anchors match a drive both ways round (turned by 180 deg); give 3 or more, or --drawing "
+          "or --initial_pose");
     }
     m = MatchConstellation(points, front, ConstellationOptions(o.anchor_pair_tolerance, o.anchor_gate, 3), o.anchor_gate);
     if (m.outcome == InitOutcome::kAmbiguous) {
@@ -75,18 +113,6 @@ StatusOr<Pose2> LocateAnchors(const SurveyInputs& in, const ReflectorMap& front,
                                 std::to_string(points.size()) + " anchors were seen in the drive; at least 2 are needed");
   }
   return T_front_anchor.inverse();
-}
-
-// The rigid match of surveyed points to the drawing; an error when it does not lock.
-Status MatchDrawing(const std::vector<Eigen::Vector2d>& points, const ReflectorMap& drawing,
-                    const SurveyOptions& o, ConstellationMatch* match) {
-  *match = MatchConstellation(points, drawing, ConstellationOptions(o.drawing_pair_tolerance, o.drawing_tolerance, 3),
-                              o.drawing_tolerance);
-  if (match->outcome != InitOutcome::kLocked) {
-    return Status::InvalidInput(std::string("--drawing: the surveyed reflectors do not match the drawing (") +
-                                ToString(match->outcome) + ")");
-  }
-  return Status::Ok();
 }
 
 ReflectorMap Transformed(const ReflectorMap& map, const Pose2& T) {

@@ -247,6 +247,27 @@ TEST(ImkMap, ReadsLayoutWithCommentsAndDiameter) {
   EXPECT_DOUBLE_EQ(map->reflectors[1].radius, 0.050);
 }
 
+TEST(MapFile, TwoReflectorsAreAMapOnlyWhereFewerAreAsked) {
+  // survey's --anchors takes 2 surveyed reflectors; a navigation map needs 3. Every format.
+  TempDir dir;
+  const std::string yaml = WriteText(dir.File("a.yaml"), "# reflo-map 1\nreflectors:\n  - {id: 1, x: 1.0, y: 2.0}\n"
+                                                       "  - {id: 7, x: 4.0, y: 2.5}\n");
+  const std::string txt = WriteText(dir.File("a.txt"), "1 1000 2000\n7 4000 2500\n");
+  const std::string imk = WriteText(dir.File("a.imk"), "1 1000 2000 1 0 80\n7 4000 2500 1 0 80\n");
+  for (const std::string& path : {yaml, txt, imk}) {
+    const auto strict = ReadMap(path);
+    EXPECT_TRUE(IsInputError(strict.status(), path, 0)) << strict.status().message();
+    EXPECT_NE(strict.status().message().find("at least 3"), std::string::npos) << strict.status().message();
+    const auto two = ReadMap(path, 2);
+    ASSERT_TRUE(two.ok()) << path << ": " << two.status().message();
+    ASSERT_EQ(two->reflectors.size(), 2u);
+    EXPECT_EQ(two->reflectors[1].id, 7);
+    EXPECT_DOUBLE_EQ(two->reflectors[1].position.x(), 4.0);
+    const std::string one = WriteText(dir.File("one.yaml"), "# reflo-map 1\nreflectors:\n  - {id: 1, x: 1.0, y: 2.0}\n");
+    EXPECT_FALSE(ReadMap(one, 2).ok());
+  }
+}
+
 TEST(ImkMap, MalformedNamesLine) {
   TempDir dir;
   const std::string base = "1 0 0 1 0 80 0\n2 1000 0 1 0 80 0\n3 0 1000 1 0 80 0\n";

@@ -133,6 +133,40 @@ TEST_F(SurveyCliTest, AnchorsNeverSeenAreRefused) {
                 "--anchors");
 }
 
+// Two anchors, read from the true map: the drawing (the site's map, off by
+// centimetres) says which way round they fit; without it they are refused.
+TEST_F(SurveyCliTest, TwoAnchorsFixTheFrameWithADrawing) {
+  auto truth = reflo::ReadMap(Sim("true_map.yaml"));
+  ASSERT_TRUE(truth.ok()) << truth.status().message();
+  std::string anchors = "# reflo-map 1\nreflectors:\n";
+  for (const reflo::Reflector& r : truth->reflectors) {
+    if (r.id != 1 && r.id != 20) continue;
+    anchors += "  - {id: " + std::to_string(r.id) + ", x: " + std::to_string(r.position.x()) +
+               ", y: " + std::to_string(r.position.y()) + "}\n";
+  }
+  WriteFile("anchors2.yaml", anchors);
+  ExpectRefused("--scans=" + Sim("scans.log") + " --odom=" + Sim("odom.csv") + " --anchors=" + Out("anchors2.yaml"),
+                "both ways round");
+  std::string out, err;
+  ASSERT_EQ(RunSurvey("--scans=" + Sim("scans.log") + " --odom=" + Sim("odom.csv") + " --mount=" + Sim("mount.yaml") +
+                          " --anchors=" + Out("anchors2.yaml") + " --drawing=" + Sim("map.yaml") +
+                          " --map_out=" + Out("map2.yaml") + " --truth_map=" + Sim("true_map.yaml"),
+                      &out, &err),
+            0)
+      << err;
+  EXPECT_NE(out.find("2 of 2 anchors recognized"), std::string::npos) << out;
+  EXPECT_NE(out.find(" 0 wrong"), std::string::npos) << out;
+  // The anchors are held at their coordinates: the map is in the true frame,
+  // the right way round (the other would be metres off). Measured on this
+  // 30 s drive: 47.3 mm RMS as surveyed, because it determines the far
+  // reflectors poorly (7.2 mm after alignment without anchors; the whole
+  // survey_site drive gives 0.395 mm with these two anchors). Bound: 100 mm.
+  const size_t at = out.find(" mm as surveyed");
+  ASSERT_NE(at, std::string::npos) << out;
+  const size_t from = out.rfind(", ", at);
+  EXPECT_LT(std::stod(out.substr(from + 2, at - from - 2)), 100.0) << out;
+}
+
 TEST_F(SurveyCliTest, DrawingWithDuplicateIdsIsRefused) {
   WriteFile("drawing.yaml",
             "# reflo-map 1\nreflectors:\n  - {id: 1, x: 1.0, y: 0.0}\n  - {id: 1, x: 5.0, y: 0.0}\n"

@@ -126,7 +126,7 @@ int RunSurvey() {
     in.mount = *m;
   }
   if (!FLAGS_anchors.empty()) {
-    auto m = ReadMap(FLAGS_anchors);
+    auto m = ReadMap(FLAGS_anchors, /*min_reflectors=*/2);
     if (!m.ok()) return Fail(kName, m.status());
     in.anchors = std::move(*m);
   }

@@ -22,6 +22,8 @@ namespace reflo {
 // default size matches reflo's 40 mm default radius); columns after size_mm
 // are not used.
 StatusOr<ReflectorMap> ReadMap(const std::string& path);
+// The same for a file of fewer reflectors than a map needs (survey's --anchors: 2 or more).
+StatusOr<ReflectorMap> ReadMap(const std::string& path, int min_reflectors);
 // Atomic. .txt writes the five SORLA header lines with the true row count and
 // integer mm (rounded); it cannot hold per-reflector radius or init flags.
 // .imk cannot be written. Refuses a map the readers would refuse.
