@@ -41,6 +41,7 @@ TEST(FrontEndKeyframesTest, AFloorPerReflectorFillsTheSparseCorridor) {
   auto scenario = sim::MakeScenario("displaced_0", params);
   ASSERT_TRUE(scenario.ok()) << scenario.status().message();
   FrontEndOptions spaced;  // 0.2 m only
+  spaced.min_reflector_keyframes = 0;
   FrontEndOptions floored;
   floored.min_reflector_keyframes = 100;
   const RefineData a = RunFrontEnd(*scenario, 600, spaced);
@@ -60,6 +61,32 @@ TEST(FrontEndKeyframesTest, AFloorPerReflectorFillsTheSparseCorridor) {
     const double d = (b.keyframes[k].T_map_vehicle.translation() - b.keyframes[k - 1].T_map_vehicle.translation()).norm();
     EXPECT_GE(d, floored.min_keyframe_distance - 1e-9) << "keyframe " << k;
   }
+}
+
+TEST(FrontEndKeyframesTest, TheDefaultFloorSparesADenseSite) {
+  // The default floor (1000) applies only to scans that match at most
+  // sparse_view_matched (15) reflectors: the site's scans match about 31, so
+  // it keeps the keyframes of the 0.2 m spacing alone (measured: the same
+  // 5,223 over the whole site), while the corridor (about 11) gains them.
+  sim::ScenarioParams params;
+  auto site = sim::MakeScenario("site", params);
+  ASSERT_TRUE(site.ok()) << site.status().message();
+  FrontEndOptions spaced;
+  spaced.min_reflector_keyframes = 0;
+  const FrontEndOptions defaults;
+  const RefineData a = RunFrontEnd(*site, 600, spaced);
+  const RefineData b = RunFrontEnd(*site, 600, defaults);
+  std::printf("site, 600 scans: %zu keyframes at 0.2 m, %zu with the default floor\n", a.keyframes.size(),
+              b.keyframes.size());
+  ASSERT_GT(a.keyframes.size(), 10u);
+  EXPECT_EQ(b.keyframes.size(), a.keyframes.size());
+  FrontEndOptions everywhere;
+  everywhere.sparse_view_matched = 1000;  // the floor on every scan, as before the sparse-view condition
+  EXPECT_GT(RunFrontEnd(*site, 600, everywhere).keyframes.size(), a.keyframes.size() + 10);
+  auto corridor = sim::MakeScenario("displaced_0", params);
+  ASSERT_TRUE(corridor.ok()) << corridor.status().message();
+  EXPECT_GT(RunFrontEnd(*corridor, 600, defaults).keyframes.size(),
+            3 * RunFrontEnd(*corridor, 600, spaced).keyframes.size());
 }
 
 }  // namespace
