@@ -1,4 +1,5 @@
 // Parsing of the fake scanner's --faults list.
+#include <cmath>
 #include <cstdlib>
 #include <sstream>
 #include <vector>
@@ -68,6 +69,14 @@ StatusOr<FakeFaults> ParseFaults(const std::string& spec) {
       }
       f.disconnect_after_s = a;
       f.disconnect_for_s = b;
+    } else if (name == "disconnect_every") {
+      double a = 0, b = f.disconnect_every_for_s;
+      if (parts.size() < 2 || parts.size() > 3 || !ToDouble(parts[1], &a) || !(a > 0) || std::isinf(a) ||
+          (parts.size() == 3 && (!ToDouble(parts[2], &b) || b < 0 || std::isinf(b)))) {
+        return bad("expected disconnect_every:SCAN_SECONDS[:DOWN_SECONDS] (scan time > 0, down time >= 0)");
+      }
+      f.disconnect_every_s = a;
+      f.disconnect_every_for_s = b;
     } else if (name == "reboot" && parts.size() == 1) {
       f.reboot = true;
     } else if (name == "clock_jump") {
@@ -100,7 +109,7 @@ StatusOr<FakeFaults> ParseFaults(const std::string& spec) {
     } else {
       return Status::InvalidInput("unknown fault '" + item +
                                   "' (known: drop:P, reorder:P, bad_magic:P, garbage:P, truncate:P, header60, "
-                                  "watchdog_expiry, disconnect_after:S[:D], scan_hz:HZ, status_bits:MASK, wrap, "
+                                  "watchdog_expiry, disconnect_after:S[:D], disconnect_every:S[:D], scan_hz:HZ, status_bits:MASK, wrap, "
                                   "http_error:CODE, reboot, clock_jump:S:J, time_scale:K)");
     }
     if (!s.ok()) return s;

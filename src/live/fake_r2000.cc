@@ -199,6 +199,11 @@ class FakeR2000::Impl {
   double output_started_ = -1;    // first time a handle streamed (disconnect fault clock)
   double down_until_ = 0;
   bool disconnected_once_ = false;
+  // disconnect_every: the source stamp of the first scan served since output
+  // (re)started, and whether the period has run out (acted on next loop).
+  double every_origin_stamp_ = 0;
+  bool have_every_origin_ = false;
+  bool every_due_ = false;
   bool clock_jumped_ = false;
   bool clock_restart_ = false;  // reboot: the next scan restarts the clock
   double stamp_offset_ = 0;     // s, added to the source's stamps (clock faults)
@@ -758,6 +763,14 @@ void FakeR2000::Impl::StreamLoop() {
         down_until_ = now + f.disconnect_for_s * k;
         ++counters_.disconnects;
         stop_http = true;
+      } else if (every_due_) {
+        // Scan time ran out: the scanner goes away again, as one that reboots.
+        every_due_ = false;
+        have_every_origin_ = false;
+        handles_.clear();
+        down_until_ = now + f.disconnect_every_for_s;
+        ++counters_.disconnects;
+        stop_http = true;
       } else if (down_until_ > 0 && now >= down_until_ && !server_) {
         restart_http = true;
       }
@@ -776,7 +789,7 @@ void FakeR2000::Impl::StreamLoop() {
       ServiceSockets(now);
       int produced = 0;
       // In fast mode several scans may go per loop; real time sends each when due.
-      while (!source_done_ && produced < 8 && ReadyForScan(MonoNow())) {
+      while (!source_done_ && !every_due_ && produced < 8 && ReadyForScan(MonoNow())) {
         if (!have_pending_) {
           const Status s = source_(&pending_);
           if (!s.ok()) {
@@ -801,6 +814,16 @@ void FakeR2000::Impl::StreamLoop() {
         if (output_started_ < 0) output_started_ = MonoNow();
         SendScan(pending_, MonoNow());
         ++scans_produced_;
+        if (options_.faults.disconnect_every_s > 0) {
+          // On the source's clock (before the clock faults' offset): the
+          // scanner time that has been served, whatever the wall time.
+          if (!have_every_origin_) {
+            have_every_origin_ = true;
+            every_origin_stamp_ = pending_.stamp;
+          } else if (pending_.stamp - every_origin_stamp_ >= options_.faults.disconnect_every_s) {
+            every_due_ = true;
+          }
+        }
         have_pending_ = false;
         ++produced;
       }

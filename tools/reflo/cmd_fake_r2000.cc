@@ -2,7 +2,8 @@
 // 127.0.0.1 for tests and for trying `reflo run` without hardware
 // (r2000-protocol.md section 7). Scans come from a scan log (--scans) or the
 // simulator (--scenario); --rate is the real-time factor (0: as fast as the
-// client reads); --faults injects seeded, deterministic faults.
+// client reads); --faults injects seeded, deterministic faults; --loop plays
+// the source again and again (loop_source.h) for runs longer than it.
 //
 // Prints "fake-r2000: listening on 127.0.0.1:PORT" on stdout once serving
 // (useful with --port=0), and a counter summary on exit.
@@ -11,6 +12,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <string>
 #include <thread>
 
 #include <gflags/gflags.h>
@@ -19,6 +21,7 @@
 #include "common_flags.h"
 #include "reflo/io/scan_log.h"
 #include "reflo/live/fake_r2000.h"
+#include "reflo/live/loop_source.h"
 #include "reflo/sim/scan_simulator.h"
 #include "reflo/sim/scenario.h"
 
@@ -28,8 +31,13 @@ DEFINE_int32(port, 8080, "fake-r2000: HTTP port on 127.0.0.1 (0: ephemeral, prin
 DEFINE_double(rate, 1.0, "fake-r2000: real-time factor (2 = twice as fast; 0 = as fast as the client reads)");
 DEFINE_string(faults, "",
               "fake-r2000: comma-separated faults: drop:P, reorder:P, bad_magic:P, garbage:P, truncate:P, "
-              "header60, watchdog_expiry, disconnect_after:S[:DOWN_S], scan_hz:HZ, status_bits:MASK, wrap, "
-              "http_error:CODE");
+              "header60, watchdog_expiry, disconnect_after:S[:DOWN_S] (once, S s of wall time after the output "
+              "started; away DOWN_S s, default 2), disconnect_every:S[:DOWN_S] (every S s of scanner time, the "
+              "stamps of the scans served; away DOWN_S s of wall time, default 2), scan_hz:HZ, status_bits:MASK, "
+              "wrap, http_error:CODE, reboot, clock_jump:S:JUMP_S, time_scale:K");
+DEFINE_bool(loop, false,
+            "fake-r2000: at the end of --scans/--scenario start it again, the stamps running on (shifted by one "
+            "pass's span plus one scan period); the scenario's scans repeat exactly (same seed)");
 
 namespace reflo::cli {
 namespace {
@@ -55,31 +63,43 @@ int RunFake() {
   options.faults = *faults;
   if (Status s = options.Validate(); !s.ok()) return UsageError(kName, s.message());
 
-  live::ScanSource source;
-  std::shared_ptr<ScanReader> reader;
-  std::shared_ptr<sim::Scenario> scenario;
-  std::shared_ptr<sim::ScanSimulator> simulator;
+  // The source from its first scan: opened once, and again at each wrap with --loop.
+  live::ScanSourceOpener open;
   if (!FLAGS_scans.empty()) {
     StatusOr<ScanFormat> format = ParseScanFormat(FLAGS_format);
     if (!format.ok()) return UsageError(kName, "--format: " + format.status().message());
     ScanReaderOptions ro;
     ro.format = *format;
     ro.scan_rate_hz = FLAGS_scan_rate_hz;
-    auto r = ScanReader::Open(FLAGS_scans, ro);
-    if (!r.ok()) return Fail(kName, r.status());
-    reader = std::move(*r);
-    source = [reader](Scan* scan) { return reader->Next(scan); };
+    open = [path = FLAGS_scans, ro]() -> StatusOr<live::ScanSource> {
+      auto r = ScanReader::Open(path, ro);
+      if (!r.ok()) return r.status();
+      std::shared_ptr<ScanReader> reader(std::move(*r));
+      return live::ScanSource([reader](Scan* scan) { return reader->Next(scan); });
+    };
   } else {
     sim::ScenarioParams params;
     params.seed = static_cast<uint64_t>(FLAGS_seed);
     auto s = sim::MakeScenario(FLAGS_scenario, params);
     if (!s.ok()) return Fail(kName, s.status());
-    scenario = std::make_shared<sim::Scenario>(std::move(*s));
-    simulator = std::make_shared<sim::ScanSimulator>(*scenario, static_cast<uint64_t>(FLAGS_seed));
-    source = [simulator](Scan* scan) {
-      PoseRecord truth;
-      return simulator->Next(scan, &truth) ? Status::Ok() : Status::EndOfData();
+    // Built once (the simulator only reads it); a simulator per pass.
+    auto scenario = std::make_shared<sim::Scenario>(std::move(*s));
+    open = [scenario, seed = params.seed]() -> StatusOr<live::ScanSource> {
+      auto simulator = std::make_shared<sim::ScanSimulator>(*scenario, seed);
+      return live::ScanSource([scenario, simulator](Scan* scan) {
+        PoseRecord truth;
+        return simulator->Next(scan, &truth) ? Status::Ok() : Status::EndOfData();
+      });
     };
+  }
+  // Opened here also with --loop (which opens its own): a bad log fails before serving.
+  StatusOr<live::ScanSource> first = open();
+  if (!first.ok()) return Fail(kName, first.status());
+  live::ScanSource source = std::move(*first);
+  std::shared_ptr<live::LoopingSource> looping;
+  if (FLAGS_loop) {
+    looping = std::make_shared<live::LoopingSource>(open);
+    source = [looping](Scan* scan) { return looping->Next(scan); };
   }
 
   live::FakeR2000 fake(options, source);
@@ -103,7 +123,7 @@ int RunFake() {
   std::fprintf(stderr,
                "fake-r2000: %llu http requests, %llu scans read, %llu scans sent, %llu packets sent; faults: "
                "dropped %llu reordered %llu bad-magic %llu garbage %llu truncated %llu overflowed %llu; handles: "
-               "created %llu released %llu expired %llu; feeds %llu; disconnects %llu%s\n",
+               "created %llu released %llu expired %llu; feeds %llu; disconnects %llu%s%s\n",
                static_cast<unsigned long long>(c.http_requests), static_cast<unsigned long long>(c.scans_read),
                static_cast<unsigned long long>(c.scans_sent), static_cast<unsigned long long>(c.packets_sent),
                static_cast<unsigned long long>(c.packets_dropped), static_cast<unsigned long long>(c.packets_reordered),
@@ -111,7 +131,8 @@ int RunFake() {
                static_cast<unsigned long long>(c.packets_truncated), static_cast<unsigned long long>(c.packets_overflowed),
                static_cast<unsigned long long>(c.handles_created), static_cast<unsigned long long>(c.handles_released),
                static_cast<unsigned long long>(c.handles_expired), static_cast<unsigned long long>(c.feeds),
-               static_cast<unsigned long long>(c.disconnects), c.source_exhausted ? "; source exhausted" : "");
+               static_cast<unsigned long long>(c.disconnects), c.source_exhausted ? "; source exhausted" : "",
+               looping ? ("; laps " + std::to_string(looping->laps())).c_str() : "");
   return 0;
 }
 
@@ -119,6 +140,6 @@ int RunFake() {
 
 static CommandRegistrar fake_r2000_registrar(
     "fake-r2000", "a fake R2000 scanner on 127.0.0.1 (HTTP + scan data) for tests and demos",
-    {"port", "scans", "scenario", "format", "scan_rate_hz", "rate", "faults", "seed", "duration_s"}, RunFake);
+    {"port", "scans", "scenario", "format", "scan_rate_hz", "rate", "faults", "loop", "seed", "duration_s"}, RunFake);
 
 }  // namespace reflo::cli

@@ -28,6 +28,13 @@ struct FakeFaults {
   bool watchdog_expiry = false;    // the first handle's feeds are ignored, so its watchdog expires
   double disconnect_after_s = 0.0; // s of output after which all handles vanish and HTTP is refused; 0: never
   double disconnect_for_s = 2.0;   // s the scanner stays away
+  // A scanner that goes away again and again: every disconnect_every_s of SCAN
+  // time (the stamps of the scans served since output (re)started, not wall
+  // time: at rate 0 far faster) all handles vanish and HTTP is refused for
+  // disconnect_every_for_s of wall time; then it serves again, to new handles.
+  // 0: never. time_scale does not apply (the period is not on the wall clock).
+  double disconnect_every_s = 0.0;
+  double disconnect_every_for_s = 2.0;
   double scan_hz = 0.0;            // Hz actually sent (and put in the packets); 0: the parameter
   uint32_t status_bits = 0;        // status_flags set on every 10th scan (scan 5, 15, ...)
   bool scan_number_wrap = false;   // scan numbers start at 65530
@@ -44,7 +51,7 @@ struct FakeFaults {
 };
 
 // "drop:0.01,reorder:0.01,bad_magic:0.01,garbage:0.01,truncate:0.001,header60,
-//  watchdog_expiry,disconnect_after:5[:2],scan_hz:19,status_bits:0x1e,wrap,http_error:240,
+//  watchdog_expiry,disconnect_after:5[:2],disconnect_every:300[:2],scan_hz:19,status_bits:0x1e,wrap,http_error:240,
 //  reboot,clock_jump:5:-2,time_scale:0.5"
 StatusOr<FakeFaults> ParseFaults(const std::string& spec);
 
@@ -77,7 +84,7 @@ struct FakeCounters {
   uint64_t handles_expired = 0;     // watchdog
   uint64_t handles_active = 0;
   uint64_t feeds = 0;
-  uint64_t disconnects = 0;         // disconnect fault episodes
+  uint64_t disconnects = 0;         // disconnect fault episodes (disconnect_after and disconnect_every)
   bool source_exhausted = false;
 };
 
