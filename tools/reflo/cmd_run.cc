@@ -56,6 +56,7 @@
 #include "run_monitor.h"
 
 DECLARE_double(duration_s);
+DECLARE_int32(max_scans);
 DEFINE_string(scanner, "", "run: R2000 command interface HOST[:HTTP_PORT] (port default 80)");
 DEFINE_string(transport, "tcp", "run: scan data stream, tcp|udp");
 DEFINE_string(can, "", "run: SocketCAN interface to send the SORLA frames on (e.g. can0)");
@@ -276,6 +277,7 @@ int RunRun() {
   if (!std::isfinite(FLAGS_duration_s) || FLAGS_duration_s < 0) {
     return UsageError(kName, "--duration_s must be a number >= 0 (0: until SIGINT/SIGTERM)");
   }
+  if (FLAGS_max_scans < 0) return UsageError(kName, "--max_scans must be >= 0 (0: no limit)");
   if (!std::isfinite(FLAGS_stats_period_s) || FLAGS_stats_period_s <= 0) {
     return UsageError(kName, "--stats_period_s must be a number > 0");
   }
@@ -448,6 +450,8 @@ int RunRun() {
   while (!g_stop) {
     const double now = live::MonoNow();
     if (FLAGS_duration_s > 0 && now - t0 >= FLAGS_duration_s) break;
+    // A count, not a time: a soak against a fake at full speed ends at the same scan however fast it runs.
+    if (FLAGS_max_scans > 0 && pipeline.counters().delivered >= static_cast<uint64_t>(FLAGS_max_scans)) break;
     (*driver)->Poll(0.05);
     if (g_hup) {
       g_hup = 0;
@@ -501,7 +505,7 @@ int RunRun() {
 static CommandRegistrar run_registrar(
     "run", "live: R2000 scanner -> localizer -> CAN bus",
     {"scanner", "transport", "map", "init_map", "mount", "config", "can", "can_log", "poses_out", "record",
-     "duration_s", "state_file", "stats_period_s", "watchdog_timeout_ms", "segment_s", "segment_mb", "keep_gb",
+     "duration_s", "max_scans", "state_file", "stats_period_s", "watchdog_timeout_ms", "segment_s", "segment_mb", "keep_gb",
      "monitor", "monitor_control"},
     RunRun);
 
