@@ -44,6 +44,8 @@ StatusOr<FakeFaults> ParseFaults(const std::string& spec) {
       *out = v;
       return Status::Ok();
     };
+    // Split drops a trailing empty field: "disconnect_after:5:" would pass as "disconnect_after:5".
+    if (item.back() == ':') return bad("a value is empty");
     Status s;
     if (name == "drop") {
       s = probability(&f.drop);

@@ -70,6 +70,36 @@ TEST(FaultsTest, ParsesEveryFault) {
   EXPECT_TRUE(ParseFaults("").ok());
 }
 
+TEST(FaultsTest, ParsesThePeriodicDisconnect) {
+  auto f = ParseFaults("drop:0.01,disconnect_every:300");
+  ASSERT_TRUE(f.ok()) << f.status().message();
+  EXPECT_EQ(f->disconnect_every_s, 300.0);
+  EXPECT_EQ(f->disconnect_every_for_s, 2.0);  // the default down time, as disconnect_after's
+  EXPECT_EQ(f->disconnect_after_s, 0.0);      // the one-off disconnect stays off
+  f = ParseFaults("disconnect_every:0.5:0");
+  ASSERT_TRUE(f.ok()) << f.status().message();
+  EXPECT_EQ(f->disconnect_every_s, 0.5);
+  EXPECT_EQ(f->disconnect_every_for_s, 0.0);  // back at once
+  // Both disconnects at once, each with its own down time.
+  f = ParseFaults("disconnect_after:5:3,disconnect_every:300:1");
+  ASSERT_TRUE(f.ok()) << f.status().message();
+  EXPECT_EQ(f->disconnect_for_s, 3.0);
+  EXPECT_EQ(f->disconnect_every_s, 300.0);
+  EXPECT_EQ(f->disconnect_every_for_s, 1.0);
+  EXPECT_FALSE(ParseFaults("").value().disconnect_every_s > 0);
+}
+
+TEST(FaultsTest, RejectsMalformedPeriodicDisconnects) {
+  for (const char* bad : {"disconnect_every", "disconnect_every:", "disconnect_every:0", "disconnect_every:-5",
+                          "disconnect_every:x", "disconnect_every:300x", "disconnect_every:nan", "disconnect_every:inf",
+                          "disconnect_every:300:", "disconnect_every:300:-1", "disconnect_every:300:y",
+                          "disconnect_every:300:inf", "disconnect_every:300:1:2", "disconnect_every300"}) {
+    auto f = ParseFaults(bad);
+    ASSERT_FALSE(f.ok()) << bad;
+    EXPECT_NE(f.status().message().find("disconnect_every"), std::string::npos) << f.status().message();
+  }
+}
+
 TEST(FaultsTest, RejectsBadSpecsWithAClearMessage) {
   for (const char* bad : {"drop", "drop:2", "drop:x", "nonsense", "scan_hz:0", "disconnect_after:-1",
                           "status_bits:zz", "header60:1", "http_error:"}) {
