@@ -334,6 +334,11 @@ int RunRun() {
   live::SdNotifier notifier;
   live::LivePipeline* pipeline_ptr = nullptr;
   bool streaming = false;
+  // --max_scans: a count, not a time, so that a soak against a fake at full
+  // speed ends at the same scan however fast it runs. Exactly N: the scans of
+  // the last read past the count are not submitted.
+  uint64_t submitted = 0;
+  bool count_reached = false;
   live::R2000DriverOptions driver_options;
   driver_options.host = host;
   driver_options.http_port = http_port;
@@ -356,7 +361,9 @@ int RunRun() {
           streaming = true;
           notifier.Ready();  // the first scan, before the localizer's first ping
         }
+        if (count_reached) return;
         pipeline_ptr->Submit(std::move(s));
+        count_reached = FLAGS_max_scans > 0 && ++submitted >= static_cast<uint64_t>(FLAGS_max_scans);
       });
   if (!driver.ok()) return Fail(kName, driver.status());
 
@@ -450,8 +457,7 @@ int RunRun() {
   while (!g_stop) {
     const double now = live::MonoNow();
     if (FLAGS_duration_s > 0 && now - t0 >= FLAGS_duration_s) break;
-    // A count, not a time: a soak against a fake at full speed ends at the same scan however fast it runs.
-    if (FLAGS_max_scans > 0 && pipeline.counters().delivered >= static_cast<uint64_t>(FLAGS_max_scans)) break;
+    if (count_reached) break;
     (*driver)->Poll(0.05);
     if (g_hup) {
       g_hup = 0;

@@ -22,7 +22,7 @@ DEFINE_double(
     yaw_ramp_s, 0.0,
     "simulate: seconds the yaw rate takes to ramp in or out at a corner (0: the scenario's default)");
 DEFINE_double(displacement_mm, -1.0, "simulate: reflector displacement, mm (< 0: the scenario's default)");
-DEFINE_int32(max_scans, 0, "simulate: write at most N scans (0: all); run: stop once N scans were delivered (0: no limit)");
+DEFINE_int32(max_scans, 0, "simulate: write at most N scans (0: all); run: stop after N scans (0: no limit)");
 
 namespace reflo::cli {
 namespace {
