@@ -7,7 +7,7 @@ foreach(src ${REFLO_LIVE_TESTS})
   get_filename_component(name ${src} NAME_WE)
   set(libs reflo_live)
   if(name STREQUAL "pipeline_test" OR name MATCHES "^run_" OR name STREQUAL "pipeline_can_input_test"
-     OR name STREQUAL "recorder_test")
+     OR name STREQUAL "recorder_test" OR name STREQUAL "loop_source_test")
     foreach(extra reflo_sim reflo_io)
       if(TARGET ${extra})
         list(APPEND libs ${extra})
