@@ -64,11 +64,13 @@ live() {
   local sim="$OUT/live-sim" csv="$OUT/live.csv" txt="$OUT/live.txt"
   local fake_log="$OUT/live-fake.log" run_log="$OUT/live-run.log"
   # The scenario's map and mount (one scan of its log is enough).
-  "$REFLO" simulate --scenario=soak_eight --out_dir="$sim" --max_scans=1 > /dev/null
+  # (set -e does not hold in a function called with ||: each failure is checked.)
+  "$REFLO" simulate --scenario=soak_eight --out_dir="$sim" --max_scans=1 > /dev/null || return 1
   "$REFLO" fake-r2000 --scenario=soak_eight --rate=0 --loop --port=0 --faults="$faults" \
     > "$OUT/live-fake.out" 2> "$fake_log" &
-  local fake=$!
-  trap 'kill "$fake" 2> /dev/null || true' EXIT
+  FAKE_PID=$!
+  local fake=$FAKE_PID
+  trap 'kill "$FAKE_PID" 2> /dev/null || true' EXIT
   local port="" i
   for i in $(seq 100); do
     port=$(sed -n 's/^fake-r2000: listening on 127\.0\.0\.1:\([0-9]*\)$/\1/p' "$OUT/live-fake.out")
