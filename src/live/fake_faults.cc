@@ -111,8 +111,8 @@ StatusOr<FakeFaults> ParseFaults(const std::string& spec) {
     } else {
       return Status::InvalidInput("unknown fault '" + item +
                                   "' (known: drop:P, reorder:P, bad_magic:P, garbage:P, truncate:P, header60, "
-                                  "watchdog_expiry, disconnect_after:S[:D], disconnect_every:S[:D], scan_hz:HZ, status_bits:MASK, wrap, "
-                                  "http_error:CODE, reboot, clock_jump:S:J, time_scale:K)");
+                                  "watchdog_expiry, disconnect_after:S[:D], disconnect_every:S[:D], scan_hz:HZ, "
+                                  "status_bits:MASK, wrap, http_error:CODE, reboot, clock_jump:S:J, time_scale:K)");
     }
     if (!s.ok()) return s;
   }
