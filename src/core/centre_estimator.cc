@@ -21,6 +21,47 @@ Eigen::Vector2d Polar(double range, double angle) {
   return {range * std::cos(angle), range * std::sin(angle)};
 }
 
+// The unit vectors of the beams' angles. The beams of a cluster are evenly
+// spaced, so one sincos for the first and one for the step give them all by
+// rotation (a cluster's 2-3 sincos per beam were a sixth of a scan's step);
+// uneven ones, or more than fit, each get their own.
+constexpr int kMaxDirections = 512;
+struct Directions {
+  double c[kMaxDirections];
+  double s[kMaxDirections];
+  bool valid = false;
+};
+
+void BeamDirections(const BeamSample* beams, int count, Directions* d) {
+  d->valid = count > 0 && count <= kMaxDirections;
+  if (!d->valid) return;
+  const double a0 = beams[0].angle;
+  const double h = count > 1 ? (beams[count - 1].angle - a0) / (count - 1) : 0.0;
+  bool even = std::isfinite(a0) && std::isfinite(h);
+  for (int i = 1; even && i < count; ++i) even = std::abs(beams[i].angle - (a0 + i * h)) <= 1e-9;
+  if (!even) {
+    for (int i = 0; i < count; ++i) {
+      d->c[i] = std::cos(beams[i].angle);
+      d->s[i] = std::sin(beams[i].angle);
+    }
+    return;
+  }
+  const double ch = std::cos(h), sh = std::sin(h);
+  double c = std::cos(a0), sn = std::sin(a0);
+  for (int i = 0; i < count; ++i) {
+    d->c[i] = c;
+    d->s[i] = sn;
+    const double next_c = c * ch - sn * sh;
+    sn = sn * ch + c * sh;
+    c = next_c;
+  }
+}
+
+Eigen::Vector2d PolarAt(const BeamSample* beams, const Directions& d, int i) {
+  if (!d.valid) return Polar(beams[i].range, beams[i].angle);
+  return {beams[i].range * d.c[i], beams[i].range * d.s[i]};
+}
+
 bool CentroidBearing(const BeamSample* beams, int count, double* bearing) {
   double w_sum = 0.0, a_sum = 0.0;
   for (int i = 0; i < count; ++i) {
@@ -38,8 +79,9 @@ bool CentroidBearing(const BeamSample* beams, int count, double* bearing) {
 //   rc = r cos(phi) + sqrt(R^2 - (r sin(phi))^2).
 // Weighted by how central the hit is (grazing hits amplify bearing errors).
 bool CentreRange(const BeamSample* beams, int count, double bearing, const CentreOptions& options,
-                 double* range, int* used) {
+                 const Directions& dirs, double* range, int* used) {
   const double R = options.reflector_radius;
+  const double cb = std::cos(bearing), sb = std::sin(bearing);
   double w_sum = 0.0, r_sum = 0.0;
   int n = 0;
   double nearest_r = 0.0, nearest_phi = 1e300;
@@ -51,10 +93,13 @@ bool CentreRange(const BeamSample* beams, int count, double bearing, const Centr
       nearest_phi = std::abs(phi);
       nearest_r = b.range;
     }
-    const double lateral = b.range * std::sin(phi) / R;  // share of the radius
+    // sin and cos of phi from the beam's direction and the bearing's.
+    const double sin_phi = dirs.valid ? dirs.s[i] * cb - dirs.c[i] * sb : std::sin(phi);
+    const double cos_phi = dirs.valid ? dirs.c[i] * cb + dirs.s[i] * sb : std::cos(phi);
+    const double lateral = b.range * sin_phi / R;  // share of the radius
     if (std::abs(lateral) > options.max_grazing_fraction) continue;
     const double w = 1.0 - lateral * lateral;
-    r_sum += w * (b.range * std::cos(phi) + R * std::sqrt(1.0 - lateral * lateral));
+    r_sum += w * (b.range * cos_phi + R * std::sqrt(1.0 - lateral * lateral));
     w_sum += w;
     ++n;
   }
@@ -71,12 +116,13 @@ bool CentreRange(const BeamSample* beams, int count, double bearing, const Centr
   return false;
 }
 
-double FitRms(const BeamSample* beams, int count, const Eigen::Vector2d& c, double R, int* n_out) {
+double FitRms(const BeamSample* beams, int count, const Directions& dirs, const Eigen::Vector2d& c, double R,
+              int* n_out) {
   double sum = 0.0;
   int n = 0;
   for (int i = 0; i < count; ++i) {
     if (beams[i].role != BeamSample::Role::kCore || !UsableRange(beams[i].range)) continue;
-    const double f = (Polar(beams[i].range, beams[i].angle) - c).norm() - R;
+    const double f = (PolarAt(beams, dirs, i) - c).norm() - R;
     sum += f * f;
     ++n;
   }
@@ -86,7 +132,8 @@ double FitRms(const BeamSample* beams, int count, const Eigen::Vector2d& c, doub
 
 // Gauss-Newton on c with residuals |p_i - c| - R; false if it does not settle
 // near the initial guess (then the caller keeps the Gaussian estimate).
-bool CircleFit(const BeamSample* beams, int count, const CentreOptions& options, Eigen::Vector2d* centre) {
+bool CircleFit(const BeamSample* beams, int count, const CentreOptions& options, const Directions& dirs,
+               Eigen::Vector2d* centre) {
   const double R = options.reflector_radius;
   Eigen::Vector2d c = *centre;
   const Eigen::Vector2d c0 = c;
@@ -99,7 +146,7 @@ bool CircleFit(const BeamSample* beams, int count, const CentreOptions& options,
     Eigen::Vector2d g = Eigen::Vector2d::Zero();
     for (int i = 0; i < count; ++i) {
       if (beams[i].role != BeamSample::Role::kCore || !UsableRange(beams[i].range)) continue;
-      const Eigen::Vector2d d = Polar(beams[i].range, beams[i].angle) - c;
+      const Eigen::Vector2d d = PolarAt(beams, dirs, i) - c;
       const double dn = d.norm();
       if (!(dn > 1e-9)) continue;
       const Eigen::Vector2d J = -d / dn;  // d(|p - c| - R)/dc
@@ -211,9 +258,11 @@ bool EstimateCentre(const BeamSample* beams, int count, int peak, const CentreOp
   int plateau = 0;
   bool flanked = false;
   if (!PeakBearing(beams, count, peak, &bearing, &plateau, &flanked)) return false;
+  Directions dirs;
+  BeamDirections(beams, count, &dirs);
   double range = 0.0;
   int used = 0;
-  if (!CentreRange(beams, count, bearing, options, &range, &used)) return false;
+  if (!CentreRange(beams, count, bearing, options, dirs, &range, &used)) return false;
   Eigen::Vector2d c = Polar(range, bearing);
   // A plateau of equal tops (saturation) that reaches the cluster's edge has
   // lost the intensity flank on that side and the vertex is pulled to the
@@ -222,7 +271,7 @@ bool EstimateCentre(const BeamSample* beams, int count, int peak, const CentreOp
   // whole-cluster log-parabola measured better (reflo_sim, 2 m: 0.50 vs
   // 1.17 mrad std), so it is kept there.
   const bool saturated = plateau >= kMinSaturatedPlateau && !flanked;
-  if ((options.method == CentreMethod::kCircleFit || saturated) && CircleFit(beams, count, options, &c)) {
+  if ((options.method == CentreMethod::kCircleFit || saturated) && CircleFit(beams, count, options, dirs, &c)) {
     range = c.norm();
     bearing = std::atan2(c.y(), c.x());
     // Keep the caller's unwrapped angle convention (the fit returns (-pi, pi]).
@@ -230,7 +279,7 @@ bool EstimateCentre(const BeamSample* beams, int count, int peak, const CentreOp
     bearing += 2.0 * kPi * std::round((ref - bearing) / (2.0 * kPi));
   }
   int n = 0;
-  estimate->fit_rms = FitRms(beams, count, c, options.reflector_radius, &n);
+  estimate->fit_rms = FitRms(beams, count, dirs, c, options.reflector_radius, &n);
   estimate->used_points = options.method == CentreMethod::kCircleFit && n >= 3 ? n : used;
   estimate->range = range;
   estimate->bearing = bearing;
