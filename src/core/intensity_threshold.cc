@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <string>
 
 namespace reflo {
@@ -66,15 +67,22 @@ double IntensityThreshold::Quantile(double q) const {
 double IntensityThreshold::Update(const Scan& scan, double min_range, double max_range) {
   const int n = std::min(scan.size(), static_cast<int>(scan.intensities.size()));
   // One pass into this scan's own counts; they join the pool only if the scan has background.
-  std::array<int, kBins> counts{};
+  // One slot past the bins takes the beams that do not count, so the loop has
+  // no branch to mispredict on a scan's mix of returns and misses.
+  std::array<int, kBins + 1> counts{};
   int returns = 0;
   double brightest = 0.0;
+  const double* ranges = scan.ranges.data();
+  const double* intensities = scan.intensities.data();
+  constexpr double kMaxFinite = std::numeric_limits<double>::max();
   for (int k = 0; k < n; ++k) {
-    const double r = scan.ranges[k], I = scan.intensities[k];
-    if (!Scan::IsReturn(r) || r < min_range || r > max_range || !std::isfinite(I)) continue;
-    ++returns;
-    brightest = std::max(brightest, I);
-    ++counts[BinOf(I)];
+    const double r = ranges[k], I = intensities[k];
+    // Scan::IsReturn, in range, and a finite intensity; NaN fails every comparison.
+    const bool use = (r > 0.0) & (r < 1e30) & (r >= min_range) & (r <= max_range) & (I >= -kMaxFinite) &
+                     (I <= kMaxFinite);
+    returns += use;
+    brightest = use && I > brightest ? I : brightest;
+    ++counts[use ? BinOf(I) : kBins];
   }
   state_.scan_counted = n > 0 && returns > 0 && returns >= options_.min_returns * n;
   if (state_.scan_counted) {

@@ -368,14 +368,21 @@ void ReflectorExtractor::Extract(const Scan& scan, std::vector<Detection>* detec
   const double inc = std::abs(scan.angle_increment);
   const bool full_circle = std::abs(n * inc - 2.0 * kPi) <= 0.5 * inc;
   candidate_.assign(n, 0);
+  // Branch-free (NaN fails every comparison, an infinite range or intensity
+  // one bound): the same test as Scan::IsReturn && isfinite && in range, in a
+  // loop the compiler can vectorize.
+  const double lo = options_.min_range, hi = options_.max_range;
+  constexpr double kMaxFinite = std::numeric_limits<double>::max();
+  const double* ranges = scan.ranges.data();
+  const double* intensities = scan.intensities.data();
+  int candidates = 0;
   for (int k = 0; k < n; ++k) {
-    const double r = scan.ranges[k];
-    const double I = scan.intensities[k];
-    const bool c = Scan::IsReturn(r) && std::isfinite(r) && r >= options_.min_range &&
-                   r <= options_.max_range && std::isfinite(I) && I >= threshold;
-    candidate_[k] = c ? 1 : 0;
-    stats_.candidates += c ? 1 : 0;
+    const double r = ranges[k], I = intensities[k];
+    const bool c = (r > 0.0) & (r < 1e30) & (r >= lo) & (r <= hi) & (I >= threshold) & (I <= kMaxFinite);
+    candidate_[k] = c;
+    candidates += c;
   }
+  stats_.candidates = candidates;
   if (stats_.candidates == 0) return;
   diag_ = diagnostics;
   FindPieces(scan, full_circle);
