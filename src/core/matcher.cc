@@ -18,6 +18,12 @@ NavigationMatcher::NavigationMatcher(const MatchOptions& options, const MapIndex
   costs_.reserve(static_cast<size_t>(max_detections_) * (max_columns_ + max_detections_));
   row_to_col_.reserve(max_detections_);
   sigma2_.reserve(max_detections_);
+  parent_.reserve(max_detections_);
+  column_row_.reserve(max_columns_);
+  comp_rows_.reserve(max_detections_);
+  comp_cols_.reserve(max_columns_);
+  comp_costs_.reserve(static_cast<size_t>(max_detections_) * (max_columns_ + max_detections_));
+  comp_assign_.reserve(max_detections_);
   order_.reserve(max_detections_);
   taken_.assign(index_->size(), 0);
 }
@@ -94,7 +100,7 @@ void NavigationMatcher::AssociateGnn(const std::vector<Eigen::Vector2d>& p_lidar
         costs_[static_cast<size_t>(r) * cols + c] = d2 <= gate * gate ? d2 / sigma2_[r] : kOut;
       }
     }
-    if (assignment_.Solve(costs_, n, cols, &row_to_col_)) {
+    if (AssignByComponent(n, m, gate2, kOut)) {
       for (int r = 0; r < n; ++r) {
         const int c = row_to_col_[r];
         if (c < 0 || c >= m) continue;
@@ -105,6 +111,68 @@ void NavigationMatcher::AssociateGnn(const std::vector<Eigen::Vector2d>& p_lidar
     }
   }
   for (int mi : columns_) column_of_[mi] = -1;
+}
+
+bool NavigationMatcher::AssignByComponent(int n, int m, double gate2, double out) {
+  const int cols = m + n;
+  auto find = [this](int r) {
+    while (parent_[r] != r) r = parent_[r] = parent_[parent_[r]];
+    return r;
+  };
+  parent_.resize(n);
+  for (int r = 0; r < n; ++r) parent_[r] = r;
+  column_row_.assign(m, -1);
+  for (int r = 0; r < n; ++r) {
+    for (int c = 0; c < m; ++c) {
+      if (costs_[static_cast<size_t>(r) * cols + c] >= out) continue;
+      if (column_row_[c] < 0) {
+        column_row_[c] = r;
+      } else {
+        parent_[find(r)] = find(column_row_[c]);
+      }
+    }
+  }
+  row_to_col_.assign(n, -1);
+  for (int root = 0; root < n; ++root) {
+    if (find(root) != root) continue;
+    comp_rows_.clear();
+    for (int r = root; r < n; ++r) {
+      if (find(r) == root) comp_rows_.push_back(r);
+    }
+    if (comp_rows_.size() == 1) {
+      // The cheapest gated reflector, unless leaving the detection free is cheaper (the first on a tie, as
+      // the full assignment scanned them).
+      int best = -1;
+      double best_cost = gate2;
+      for (int c = 0; c < m; ++c) {
+        const double cost = costs_[static_cast<size_t>(root) * cols + c];
+        if (cost < out && (cost < best_cost || (best < 0 && cost <= best_cost))) {
+          best = c;
+          best_cost = cost;
+        }
+      }
+      row_to_col_[root] = best;
+      continue;
+    }
+    comp_cols_.clear();
+    for (int c = 0; c < m; ++c) {
+      if (column_row_[c] >= 0 && find(column_row_[c]) == root) comp_cols_.push_back(c);
+    }
+    const int k = static_cast<int>(comp_rows_.size()), mc = static_cast<int>(comp_cols_.size());
+    const int kc = mc + k;
+    comp_costs_.assign(static_cast<size_t>(k) * kc, gate2);
+    for (int i = 0; i < k; ++i) {
+      for (int j = 0; j < mc; ++j) {
+        comp_costs_[static_cast<size_t>(i) * kc + j] = costs_[static_cast<size_t>(comp_rows_[i]) * cols + comp_cols_[j]];
+      }
+    }
+    if (!assignment_.Solve(comp_costs_, k, kc, &comp_assign_)) return false;
+    for (int i = 0; i < k; ++i) {
+      const int j = comp_assign_[i];
+      row_to_col_[comp_rows_[i]] = j >= 0 && j < mc ? comp_cols_[j] : -1;
+    }
+  }
+  return true;
 }
 
 void NavigationMatcher::AssociatePaper(const std::vector<Eigen::Vector2d>& p_lidar, const Pose2& T_map_lidar,

@@ -45,6 +45,12 @@ class NavigationMatcher {
                     double sth, std::vector<Match>* matches);
   void AssociatePaper(const std::vector<Eigen::Vector2d>& p_lidar, const Pose2& T_map_lidar, double inflation,
                       std::vector<Match>* matches);
+  // The assignment of costs_ (n rows, cols = m real + n dummy columns at
+  // cost gate2) into row_to_col_, solved per connected component of rows
+  // that share a gated reflector: the dummies are interchangeable, so the
+  // components are independent, and most are one detection with one
+  // reflector (the whole matrix cost a tenth of a 30-reflector scan).
+  bool AssignByComponent(int n, int m, double gate2, double out);
 
   MatchOptions options_;
   const MapIndex* index_;
@@ -58,6 +64,11 @@ class NavigationMatcher {
   std::vector<double> costs_;
   std::vector<int> row_to_col_;
   std::vector<double> sigma2_;  // per row
+  std::vector<int> parent_;     // per row: union-find over rows sharing a column
+  std::vector<int> column_row_; // per column: the first row gated to it, or -1
+  std::vector<int> comp_rows_, comp_cols_;
+  std::vector<double> comp_costs_;
+  std::vector<int> comp_assign_;
   std::vector<int> order_;
   std::vector<char> taken_;  // per map reflector, paper mode
 };
