@@ -46,6 +46,28 @@ TEST_P(MatcherTest, OneToOne) {
   EXPECT_EQ(matches.size(), 3u);
 }
 
+TEST(MatcherGnnTest, DetectionsSharingReflectorsAreAssignedTogether) {
+  // Two reflectors 0.1 m apart, both inside both detections' gates: taken
+  // nearest-first, the second detection would lose A to the first and then
+  // have to settle; assigned together (their own connected component), the
+  // total cost is least with d0 -> A (3 cm) and d1 -> B (6 cm). A third,
+  // lone detection is its own component.
+  const ReflectorMap map = testing::MakeMap({{6.0, 0.0}, {6.1, 0.0}, {0.0, 7.0}});
+  const MapIndex index(map, 2.0);
+  MatchOptions o;
+  o.method = AssociationMethod::kGatedNearestNeighbour;
+  NavigationMatcher matcher(o, &index, 16);
+  const std::vector<Eigen::Vector2d> seen = {{6.03, 0.0}, {6.04, 0.0}, {0.0, 7.01}};
+  std::vector<Match> matches;
+  matcher.Associate(seen, Pose2(), 1.0, &matches);
+  ASSERT_EQ(matches.size(), 3u);
+  int map_of[3] = {-1, -1, -1};
+  for (const Match& m : matches) map_of[m.detection] = m.map_index;
+  EXPECT_EQ(map_of[0], 0);
+  EXPECT_EQ(map_of[1], 1);
+  EXPECT_EQ(map_of[2], 2);
+}
+
 TEST_P(MatcherTest, FarOffDetectionsAndBadPosesMatchNothing) {
   const ReflectorMap map = testing::HallMap();
   const MapIndex index(map, 2.0);
