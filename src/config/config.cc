@@ -449,6 +449,7 @@ void SurveyFields(survey::SurveyOptions* o, std::vector<Field>* fields) {
       D("survey", "merge_distance", &sl.merge_distance),
       D("survey", "anchor_pair_tolerance", &o->anchor_pair_tolerance),
       D("survey", "anchor_gate", &o->anchor_gate),
+      D("survey", "anchor_max_rms", &o->anchor_max_rms),
       D("survey", "drawing_pair_tolerance", &o->drawing_pair_tolerance),
       D("survey", "drawing_tolerance", &o->drawing_tolerance),
       I("survey", "min_landmarks", &o->min_landmarks),

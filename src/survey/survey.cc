@@ -100,6 +100,13 @@ StatusOr<Pose2> LocateAnchors(const SurveyInputs& in, const ReflectorMap& front,
       return Status::InvalidInput("--anchors: the anchors were never seen in the drive (their constellation matches "
                                   "no surveyed reflectors; " + std::string(ToString(m.outcome)) + ")");
     }
+    if (!(m.rms <= o.anchor_max_rms)) {
+      return Status::InvalidInput("--anchors: the anchors fit the surveyed reflectors only to " +
+                                  std::to_string(1e3 * m.rms).substr(0, 5) + " mm RMS (survey.anchor_max_rms " +
+                                  std::to_string(1e3 * o.anchor_max_rms).substr(0, 5) +
+                                  " mm): most likely some of them were never seen and a rival placement matched; "
+                                  "drive past them, or give --drawing or --initial_pose");
+    }
     T_front_anchor = m.T_map_points;
   }
   int found = 0;

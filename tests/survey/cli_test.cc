@@ -167,6 +167,24 @@ TEST_F(SurveyCliTest, TwoAnchorsFixTheFrameWithADrawing) {
   EXPECT_LT(std::stod(out.substr(from + 2, at - from - 2)), 100.0) << out;
 }
 
+TEST_F(SurveyCliTest, AnchorsPartlyUnseenAreRefusedNotMatchedToARival) {
+  // The site's true reflectors 1, 20 and 27: in these 30 s only 1 is seen,
+  // and the three matched a rival triangle of landmarks within the gate
+  // (38.6 mm RMS; the map was then 31 m off, "3 of 3 anchors recognized").
+  auto truth = reflo::ReadMap(Sim("true_map.yaml"));
+  ASSERT_TRUE(truth.ok()) << truth.status().message();
+  std::string anchors = "# reflo-map 1\nreflectors:\n";
+  for (const reflo::Reflector& r : truth->reflectors) {
+    if (r.id != 1 && r.id != 20 && r.id != 27) continue;
+    anchors += "  - {id: " + std::to_string(r.id) + ", x: " + std::to_string(r.position.x()) +
+               ", y: " + std::to_string(r.position.y()) + "}\n";
+  }
+  WriteFile("anchors3.yaml", anchors);
+  ExpectRefused("--scans=" + Sim("scans.log") + " --odom=" + Sim("odom.csv") + " --mount=" + Sim("mount.yaml") +
+                    " --anchors=" + Out("anchors3.yaml"),
+                "anchor_max_rms");
+}
+
 TEST_F(SurveyCliTest, DrawingWithDuplicateIdsIsRefused) {
   WriteFile("drawing.yaml",
             "# reflo-map 1\nreflectors:\n  - {id: 1, x: 1.0, y: 0.0}\n  - {id: 1, x: 5.0, y: 0.0}\n"
