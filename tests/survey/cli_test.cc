@@ -6,12 +6,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "reflo/io/map_io.h"
 #include "reflo/sim/scenario.h"
@@ -64,6 +66,19 @@ class SurveyCliTest : public ::testing::Test {
   std::string Sim(const char* f) const { return (*dir_ / "sim" / f).string(); }
   std::string Out(const char* f) const { return (*dir_ / f).string(); }
   void WriteFile(const char* name, const std::string& text) const { std::ofstream(Out(name)) << text; }
+  // An anchors file of the simulation's true reflectors with these ids.
+  bool WriteTrueAnchors(const char* name, const std::vector<int>& ids) const {
+    auto truth = reflo::ReadMap(Sim("true_map.yaml"));
+    if (!truth.ok()) return false;
+    std::string anchors = "# reflo-map 1\nreflectors:\n";
+    for (const reflo::Reflector& r : truth->reflectors) {
+      if (std::find(ids.begin(), ids.end(), r.id) == ids.end()) continue;
+      anchors += "  - {id: " + std::to_string(r.id) + ", x: " + std::to_string(r.position.x()) +
+                 ", y: " + std::to_string(r.position.y()) + "}\n";
+    }
+    WriteFile(name, anchors);
+    return true;
+  }
   // A bad run: exit 2, a message naming the problem, no map written.
   void ExpectRefused(const std::string& args, const std::string& words) const {
     std::string err;
@@ -136,15 +151,7 @@ TEST_F(SurveyCliTest, AnchorsNeverSeenAreRefused) {
 // Two anchors, read from the true map: the drawing (the site's map, off by
 // centimetres) says which way round they fit; without it they are refused.
 TEST_F(SurveyCliTest, TwoAnchorsFixTheFrameWithADrawing) {
-  auto truth = reflo::ReadMap(Sim("true_map.yaml"));
-  ASSERT_TRUE(truth.ok()) << truth.status().message();
-  std::string anchors = "# reflo-map 1\nreflectors:\n";
-  for (const reflo::Reflector& r : truth->reflectors) {
-    if (r.id != 1 && r.id != 20) continue;
-    anchors += "  - {id: " + std::to_string(r.id) + ", x: " + std::to_string(r.position.x()) +
-               ", y: " + std::to_string(r.position.y()) + "}\n";
-  }
-  WriteFile("anchors2.yaml", anchors);
+  ASSERT_TRUE(WriteTrueAnchors("anchors2.yaml", {1, 20}));
   ExpectRefused("--scans=" + Sim("scans.log") + " --odom=" + Sim("odom.csv") + " --anchors=" + Out("anchors2.yaml"),
                 "both ways round");
   std::string out, err;
@@ -171,15 +178,7 @@ TEST_F(SurveyCliTest, AnchorsPartlyUnseenAreRefusedNotMatchedToARival) {
   // The site's true reflectors 1, 20 and 27: in these 30 s only 1 is seen,
   // and the three matched a rival triangle of landmarks within the gate
   // (38.6 mm RMS; the map was then 31 m off, "3 of 3 anchors recognized").
-  auto truth = reflo::ReadMap(Sim("true_map.yaml"));
-  ASSERT_TRUE(truth.ok()) << truth.status().message();
-  std::string anchors = "# reflo-map 1\nreflectors:\n";
-  for (const reflo::Reflector& r : truth->reflectors) {
-    if (r.id != 1 && r.id != 20 && r.id != 27) continue;
-    anchors += "  - {id: " + std::to_string(r.id) + ", x: " + std::to_string(r.position.x()) +
-               ", y: " + std::to_string(r.position.y()) + "}\n";
-  }
-  WriteFile("anchors3.yaml", anchors);
+  ASSERT_TRUE(WriteTrueAnchors("anchors3.yaml", {1, 20, 27}));
   ExpectRefused("--scans=" + Sim("scans.log") + " --odom=" + Sim("odom.csv") + " --mount=" + Sim("mount.yaml") +
                     " --anchors=" + Out("anchors3.yaml"),
                 "anchor_max_rms");
