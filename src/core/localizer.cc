@@ -66,6 +66,7 @@ const LocalizationResult& LocalizerImpl::Process(const Scan& scan) {
 void LocalizerImpl::SetPose(const Pose2& T_map_vehicle, double stamp) {
   if (!T_map_vehicle.allFinite() || !std::isfinite(stamp)) return;
   lost_tentative_ = false;
+  ClearInitCandidates();
   motion_.Reset();
   motion_.AddPose(stamp, T_map_vehicle);
   P_ = Eigen::Vector3d(kSetPoseSigmaXy * kSetPoseSigmaXy, kSetPoseSigmaXy * kSetPoseSigmaXy,
@@ -77,6 +78,7 @@ void LocalizerImpl::SetPose(const Pose2& T_map_vehicle, double stamp) {
 
 void LocalizerImpl::RequestReinitialization() {
   lost_tentative_ = false;
+  ClearInitCandidates();
   motion_.Reset();
   state_ = TrackState::kUninitialized;
   failures_ = 0;
@@ -107,7 +109,8 @@ void LocalizerImpl::Initialize(double stamp) {
   // whole navigation map. Lost: the whole navigation map. A lost track's pose
   // is too stale to narrow the search: in a regular layout a region around it
   // can hold a shifted constellation and not the true one (measured in the
-  // recovery scenario: a 3 m alias).
+  // recovery scenario: a 3 m alias). With odometry since the last fix, the
+  // dead-reckoned pose is tried first (TrackDeadReckoned).
   const bool lost = state_ == TrackState::kLost;
   if (lost && TrackDeadReckoned(stamp)) return;
   InitResult init;
@@ -128,7 +131,7 @@ void LocalizerImpl::Initialize(double stamp) {
     Attempt attempt = Solve(init.T_map_lidar, options_.matching.prediction_sigma_xy,
                             options_.matching.prediction_sigma_theta, &T_map_vehicle);
     TwistPrior prior;
-    const bool has_prior = CandidateTwist(&prior);
+    const bool has_prior = CandidateTwist(stamp, &prior);
     const std::optional<Eigen::Vector3d> scan_twist =
         SolveWithScanTwist(stamp, init.T_map_lidar, has_prior ? &prior : nullptr, &attempt, &T_map_vehicle);
     bool ok = attempt == Attempt::kOk;

@@ -155,8 +155,8 @@ class LocalizerImpl final : public Localizer {
   void Track(double stamp);
   // The attempts of Track at a prediction (gates sxy / sth, relocalization
   // within reloc_radius, weak scans fused with a prior up to max_prior_sigma,
-  // gated matches refused when AliasWithin(alias_radius)): true when the scan was accepted (a fix, or a fused
-  // weak scan); else *reason says why not.
+  // gated matches refused when AliasWithin(alias_radius)): true when the scan
+  // was accepted (a fix, or a fused weak scan); else *reason says why not.
   bool TrackAt(double stamp, double dt, const Pose2& T_pred, const Eigen::Matrix3d& P_pred_lidar, double sxy,
                double sth, double reloc_radius, double max_prior_sigma, double alias_radius,
                FailReason* reason);
@@ -205,7 +205,8 @@ class LocalizerImpl final : public Localizer {
   void ClearInitCandidates() { num_candidates_ = 0; }
   // The mean twist of the kept hypotheses (at least kMinCandidates over
   // kMinCandidateSpan) with its sigma from their scatter; false without.
-  bool CandidateTwist(TwistPrior* prior) const;
+  // The newest must be at most kMaxCandidateGap before stamp.
+  bool CandidateTwist(double stamp, TwistPrior* prior) const;
 
   // timed_: matches_ as measured, for the scan's own yaw rate or twist.
   void BuildTimedMatches();

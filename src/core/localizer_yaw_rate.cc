@@ -228,10 +228,12 @@ void LocalizerImpl::AddInitCandidate(double stamp, const Pose2& T_map_vehicle) {
   num_candidates_ = std::min(num_candidates_ + 1, kMaxCandidates);
 }
 
-bool LocalizerImpl::CandidateTwist(TwistPrior* prior) const {
+bool LocalizerImpl::CandidateTwist(double stamp, TwistPrior* prior) const {
   if (num_candidates_ < kMinCandidates) return false;
   const int newest = (candidate_head_ + kMaxCandidates - 1) % kMaxCandidates;
   const int oldest = (candidate_head_ + kMaxCandidates - num_candidates_) % kMaxCandidates;
+  // Hypotheses from before a blind stretch say nothing of this scan's motion.
+  if (!(stamp - candidate_stamps_[newest] <= kMaxCandidateGap)) return false;
   const double span = candidate_stamps_[newest] - candidate_stamps_[oldest];
   if (!(span >= kMinCandidateSpan)) return false;
   const Pose2 T_old_new = candidates_[oldest].inverse() * candidates_[newest];
