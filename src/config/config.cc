@@ -304,6 +304,7 @@ void LocalizerFields(LocalizerOptions* o, std::vector<Field>* fields) {
       D("tracking", "reloc_radius_growth", &tr.reloc_radius_growth),
       D("tracking", "reloc_max_radius", &tr.reloc_max_radius),
       D("tracking", "dead_reckoning_max_sigma", &tr.dead_reckoning_max_sigma),
+      I("tracking", "window_scans", &tr.window_scans),
       B("tracking", "fuse_weak", &tr.fuse_weak),
       I("tracking", "fuse_min_matched", &tr.fuse_min_matched),
       D("tracking", "fuse_max_prior_sigma", &tr.fuse_max_prior_sigma),

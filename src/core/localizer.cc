@@ -160,6 +160,26 @@ void LocalizerImpl::Initialize(double stamp) {
     }
     reason = ReasonOf(attempt);
     AddInitCandidate(stamp, init.T_map_lidar * T_lidar_vehicle_);
+    AddToWindow(stamp, init.T_map_lidar);
+    Eigen::Vector3d twist;
+    double rms = 0.0;
+    if (WindowFix(stamp, init.T_map_lidar, &T_map_vehicle, &cov, &twist, &rms)) {
+      const int matched = static_cast<int>(matches_.size());
+      ClearInitCandidates();
+      ClearFix();
+      FillAssociations(T_map_vehicle * T_vehicle_lidar_);
+      result_.matched = matched;
+      result_.rms = rms;
+      result_.geometry = Geometry::kCollinear;  // a window of weak scans: status 3 at best
+      result_.has_covariance = true;
+      result_.covariance = cov;
+      motion_.Reset(/*carry_velocity=*/true);
+      motion_.SeedTwist(stamp, twist);
+      failures_ = 0;
+      state_ = TrackState::kTracking;
+      Accept(stamp, T_map_vehicle, cov, /*twist_measured=*/true);
+      return;
+    }
   }
   ClearFix();
   result_.reason = DetectionReason(reason);
@@ -174,13 +194,15 @@ void LocalizerImpl::Initialize(double stamp) {
   }
 }
 
-void LocalizerImpl::Accept(double stamp, const Pose2& T_map_vehicle, const Eigen::Matrix3d& cov_vehicle) {
+void LocalizerImpl::Accept(double stamp, const Pose2& T_map_vehicle, const Eigen::Matrix3d& cov_vehicle,
+                           bool twist_measured) {
   // Before the velocity is known the scan cannot be de-skewed, and a weak
   // geometry hides the resulting error from the rms (corridor_exit, seed 3:
   // a first fix after 15 s blind 119 mm off at rms 7.6 mm).
   const double sigma = std::sqrt(std::max(0.0, cov_vehicle(0, 0) + cov_vehicle(1, 1)));
-  const bool tentative = !motion_.HasVelocity(stamp) && (result_.rms > options_.init.max_tentative_rms ||
-                                                         !(sigma <= options_.init.max_tentative_sigma));
+  const bool tentative = !twist_measured && !motion_.HasVelocity(stamp) &&
+                         (result_.rms > options_.init.max_tentative_rms ||
+                          !(sigma <= options_.init.max_tentative_sigma));
   const NavStatus before =
       state_ == TrackState::kLost || lost_tentative_ ? NavStatus::kFailure : NavStatus::kNotLocalized;
   motion_.AddPose(stamp, T_map_vehicle);

@@ -1,8 +1,9 @@
-// The localizer's implementation, shared by its four files:
+// The localizer's implementation, shared by its five files:
 //   localizer.cc          the per-scan state machine: initialization, acceptance, status and reason
 //   localizer_track.cc    a scan while tracking: gated association, weak-scan fusion, relocalization
 //   localizer_yaw_rate.cc de-skew, the scan's own yaw rate, the yaw-rate search
 //   localizer_solve.cc    association + SVD / Gauss-Newton solve, observation noise and covariance
+//   localizer_window.cc   re-acquisition from a window of refused initialization scans
 // Internal to reflo_core: the public seam is reflo/core/localizer.h.
 #ifndef REFLO_SRC_CORE_LOCALIZER_IMPL_H_
 #define REFLO_SRC_CORE_LOCALIZER_IMPL_H_
@@ -66,6 +67,7 @@ class LocalizerImpl final : public Localizer {
     obs_sigma_bearing_.reserve(n);
     matched_points_.reserve(n);
     timed_.reserve(n);
+    window_.reserve(kMaxWindowMatches + n);
     near_.reserve(nav_index_.size());
     result_.detections = &detections_;
     result_.associations = &associations_;
@@ -134,6 +136,17 @@ class LocalizerImpl final : public Localizer {
   static constexpr double kMinCandidateSpan = 0.095;
   static constexpr double kCandidateSpeedSigmaFloor = 0.1;
   static constexpr double kCandidateYawRateSigmaFloor = 0.03;
+  // The range error of a one- or two-beam centre in reflector radii: R/2
+  // where it may repeat from scan to scan, its RMS over a hit uniform across
+  // the cylinder, R sqrt(5/3 - pi/2) = 0.31 R, where scans average it.
+  static constexpr double kRepeatingRangeRadii = 0.5;
+  static constexpr double kAveragedRangeRadii = 0.3096;
+  // The window of refused scans solved together (WindowFix): at most this
+  // many scans (tracking.window_scans is validated against it) and matches,
+  // at least this many scans over kMinCandidateSpan.
+  static constexpr int kMaxWindowScans = 8;
+  static constexpr int kMaxWindowMatches = 128;
+  static constexpr int kMinWindowScans = 3;
 
   void ClearFix();
 
@@ -202,14 +215,39 @@ class LocalizerImpl final : public Localizer {
   // would, and the scan's own twist cannot tell the two apart
   // (corridor_exit's reverse leg: speed sigma about 2 m/s).
   void AddInitCandidate(double stamp, const Pose2& T_map_vehicle);
-  void ClearInitCandidates() { num_candidates_ = 0; }
+  void ClearInitCandidates() {
+    num_candidates_ = 0;
+    ClearWindow();
+  }
   // The mean twist of the kept hypotheses (at least kMinCandidates over
   // kMinCandidateSpan) with its sigma from their scatter; false without.
   // The newest must be at most kMaxCandidateGap before stamp.
   bool CandidateTwist(double stamp, TwistPrior* prior) const;
 
-  // timed_: matches_ as measured, for the scan's own yaw rate or twist.
-  void BuildTimedMatches();
+  // A refused initialization fix alone is too uncertain to report: 4
+  // reflectors at 15-16.5 m, one beam each, give a sigma of 40-60 mm across
+  // the drive, and 0.1 m of unknown motion bends the scan. The matches of the
+  // last few such scans, each detection at its own beam time, are solved
+  // together for the pose at this scan's end and one twist over the window
+  // (EstimateScanTwist): the hit offsets on the cylinders change from scan to
+  // scan, so the window averages them (each centre's range error is then
+  // taken at its RMS over a uniform hit, 0.31 R, not the R/2 kept for a bias
+  // that may repeat), and the twist it measures de-skews every scan. Reported
+  // within the fixes' sigma gate (status.max_position_sigma) and the fused
+  // poses' heading gate (tracking.fuse_max_heading_sigma), status 3 at best.
+  // AddToWindow: this scan's matches at the initialization pose T_init_lidar
+  // (the window starts afresh when the candidates did).
+  void AddToWindow(double stamp, const Pose2& T_init_lidar);
+  void ClearWindow() {
+    window_scans_ = 0;
+    window_.clear();
+  }
+  // True with the pose, its covariance (vehicle frame), the twist and the rms (m) when the window gives a fix.
+  bool WindowFix(double stamp, const Pose2& T_guess_lidar, Pose2* T_map_vehicle, Eigen::Matrix3d* cov_vehicle,
+                 Eigen::Vector3d* twist, double* rms);
+
+  // timed_: matches_ as measured, for the scan's own yaw rate or twist (range_radii: CentreSigmas').
+  void BuildTimedMatches(double range_radii = kRepeatingRangeRadii);
 
   // s between the first and the last matched detection of the scan.
   double MatchedTimeSpread() const;
@@ -240,7 +278,10 @@ class LocalizerImpl final : public Localizer {
 
   void Initialize(double stamp);
 
-  void Accept(double stamp, const Pose2& T_map_vehicle, const Eigen::Matrix3d& cov_vehicle);
+  // twist_measured: the fix solved for its own twist over several scans
+  // (WindowFix), so it is no tentative first fix of an unknown motion.
+  void Accept(double stamp, const Pose2& T_map_vehicle, const Eigen::Matrix3d& cov_vehicle,
+              bool twist_measured = false);
 
   // Associates points_ around the LiDAR pose guess (gates from sxy / sth on the
   // first round, the per-scan sigmas after), solves, and fills the result's
@@ -258,7 +299,9 @@ class LocalizerImpl final : public Localizer {
   // anywhere on the cylinder's front, its range uncertain by ~R/2.
   void BuildObservations();
   // 1-sigma of a detection's centre along and across its ray, m and rad.
-  void CentreSigmas(const Detection& d, double* sigma_range, double* sigma_bearing) const;
+  // range_radii: the range error of a one- or two-beam centre in reflector radii.
+  void CentreSigmas(const Detection& d, double* sigma_range, double* sigma_bearing,
+                    double range_radii = kRepeatingRangeRadii) const;
 
   // Covariance of T_map_lidar for the matched observations (BuildObservations'
   // noise), scaled up when the residuals are larger than the range noise.
@@ -298,6 +341,10 @@ class LocalizerImpl final : public Localizer {
   std::vector<double> obs_sigma_bearing_;  // rad, per observation
   std::vector<Eigen::Vector2d> matched_points_;
   std::vector<TimedMatch> timed_;  // matches_ as measured, for the scan's own yaw rate
+  std::vector<TimedMatch> window_;                       // WindowFix's matches, oldest scan first
+  std::array<int, kMaxWindowScans> window_counts_{};     // matches per scan in window_
+  std::array<double, kMaxWindowScans> window_stamps_{};  // s, scan ends
+  int window_scans_ = 0;
   std::vector<int> near_;          // map reflectors near a matched one, for AliasWithin
 };
 

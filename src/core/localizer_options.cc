@@ -106,6 +106,8 @@ Status TrackingOptions::Validate() const {
                 ">= tracking.reloc_radius", reloc_max_radius);
   REFLO_REQUIRE(NonNegative(dead_reckoning_max_sigma), "tracking.dead_reckoning_max_sigma", ">= 0 m (0: off)",
                 dead_reckoning_max_sigma);
+  REFLO_REQUIRE(window_scans == 0 || (window_scans >= 3 && window_scans <= 8), "tracking.window_scans",
+                "0 (off) or 3..8", window_scans);
   REFLO_REQUIRE(fuse_min_matched >= 2, "tracking.fuse_min_matched", ">= 2", fuse_min_matched);
   REFLO_REQUIRE(Positive(fuse_max_prior_sigma), "tracking.fuse_max_prior_sigma", "> 0 m", fuse_max_prior_sigma);
   REFLO_REQUIRE(Positive(fuse_max_position_sigma), "tracking.fuse_max_position_sigma", "> 0 m",

@@ -143,11 +143,12 @@ void LocalizerImpl::BuildObservations() {
 
 // A reflector only one or two beams wide has its bearing quantised to the
 // beam (uniform over a step: step / sqrt(12)) and, as the hit point may lie
-// anywhere on the cylinder's front, its range uncertain by ~R/2.
-void LocalizerImpl::CentreSigmas(const Detection& d, double* sigma_range, double* sigma_bearing) const {
+// anywhere on the cylinder's front, its range uncertain by range_radii * R.
+void LocalizerImpl::CentreSigmas(const Detection& d, double* sigma_range, double* sigma_bearing,
+                                 double range_radii) const {
   const double quantisation = beam_step_ / std::sqrt(12.0) / std::max(1, d.num_beams);
   *sigma_bearing = std::hypot(options_.refinement.sigma_bearing, quantisation);
-  *sigma_range = d.num_beams <= 2 ? std::hypot(options_.refinement.sigma_range, 0.5 * reflector_radius_)
+  *sigma_range = d.num_beams <= 2 ? std::hypot(options_.refinement.sigma_range, range_radii * reflector_radius_)
                                   : options_.refinement.sigma_range;
 }
 

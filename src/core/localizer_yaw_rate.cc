@@ -260,12 +260,12 @@ bool LocalizerImpl::CandidateTwist(double stamp, TwistPrior* prior) const {
 }
 
 // timed_: matches_ as measured (each detection at its own beam time) with its centre's noise.
-void LocalizerImpl::BuildTimedMatches() {
+void LocalizerImpl::BuildTimedMatches(double range_radii) {
   timed_.clear();
   for (const Match& m : matches_) {
     const Detection& d = detections_[m.detection];
     double sigma_range = 0.0, sigma_bearing = 0.0;
-    CentreSigmas(d, &sigma_range, &sigma_bearing);
+    CentreSigmas(d, &sigma_range, &sigma_bearing, range_radii);
     timed_.push_back(TimedMatch{d.p_lidar, d.time, nav_index_.point(m.map_index), sigma_range, sigma_bearing});
   }
 }

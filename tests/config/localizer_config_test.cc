@@ -61,6 +61,16 @@ TEST(LocalizerConfigTest, MalformedInputNamesFileLineAndKey) {
   ExpectError("matching: {gate_sigma: 3\n", "not valid YAML");
   ExpectError("\n\nstatus:\n  good_rms: 0.001\n", "bad.yaml:4: key 'status.good_rms'");  // fails Validate()
   ExpectError("matching: {iterations: 99999999999}\n", "expected an integer");
+  // A window of 1-2 scans cannot measure a twist; more than 8 has no room.
+  ExpectError("tracking: {window_scans: 2}\n", "key 'tracking.window_scans'");
+  ExpectError("tracking: {window_scans: 9}\n", "key 'tracking.window_scans'");
+}
+
+TEST(LocalizerConfigTest, WindowScansZeroTurnsTheWindowOff) {
+  auto o = ParseLocalizerConfig("tracking: {window_scans: 0}\n", "off.yaml");
+  ASSERT_TRUE(o.ok()) << o.status().message();
+  EXPECT_EQ(o->tracking.window_scans, 0);
+  EXPECT_EQ(LocalizerOptions().tracking.window_scans, 6);
 }
 
 TEST(LocalizerConfigTest, DumpReadsBackToTheSameOptions) {

@@ -112,11 +112,12 @@ TEST(TrackingSimTest, UTurnSurveyWithoutOdometry) {
 }
 
 TEST(TrackingSimTest, CorridorExitKeepsConfidenceHonest) {
-  // Measured (seed 1): 96.6 % LiDAR only (88.0 % before the initialization
-  // hypotheses' twist; 96.4 % the worst of seeds 1-3), 97.1 % with odometry;
-  // false confidence 0 both (seeds 1-3; before init.max_tentative_sigma seed 3
-  // had one fix 119 mm off). The LiDAR-only bound is the 95 %; lock
-  // after the blind stretches 0.45 / 0.80 s (1.77 / 3.45 s before), margin 0.3 s.
+  // Measured (seed 1): 98.4 % LiDAR only (96.6 % before the window of scans,
+  // 88.0 % before the initialization hypotheses' twist; 97.6 % the worst of
+  // seeds 1-3), 98.4 % with odometry; false confidence 0 both (seeds 1-3;
+  // before init.max_tentative_sigma seed 3 had one fix 119 mm off). The
+  // LiDAR-only bound is the 95 %; lock after the blind stretches 0.10 s
+  // (0.45 / 0.80 s before the window, 1.77 / 3.45 s before the twist), bound 1.1 s.
   const TrackStats lidar = Drive("corridor_exit", 1, false);
   EXPECT_EQ(lidar.false_confidence, 0);
   EXPECT_EQ(lidar.unexplained, 0);
@@ -131,15 +132,24 @@ TEST(TrackingSimTest, CorridorExitKeepsConfidenceHonest) {
   EXPECT_GE(seed3.share(), 0.95);
 }
 
-TEST(TrackingSimTest, BackingOutOfTheRecoveryCorridorRelocksWithItsOwnTwist) {
-  // Backing out at 2 m/s after a blind stretch, the reflectors seen lie on
-  // both sides of the scan's seam. Measured (seed 1): lock 1.70 s after the
-  // first scan with 3 in view, all 10 episodes (2.35 s de-skewed with the
-  // stale zero velocity). Margin: 0.3 s.
+TEST(TrackingSimTest, BackingOutOfTheRecoveryCorridorRelocksFromAWindowOfScans) {
+  // Backing out at 2 m/s after a blind stretch, the 4 reflectors seen first
+  // lie at 15-16.5 m, one beam each, on both sides of the scan's seam: no
+  // single scan is certain enough. Measured (seed 1): every lock 0.20 s after
+  // the first scan with 3 in view, the window's fixes 4-41 mm off; 1.60 s
+  // without the window (its own twist, then 7 reflectors in view). Bounds:
+  // the 0.25 s; without the window, over 1 s.
   const TrackStats st = Drive("recovery", 1, false);
   EXPECT_EQ(st.false_confidence, 0);
+  EXPECT_LT(st.max_pos, 0.06);
   ASSERT_EQ(st.relock.size(), 10u);
-  for (double t : st.relock) EXPECT_LT(t, 2.0);
+  for (double t : st.relock) EXPECT_LE(t, 0.25 + 1e-6);
+  LocalizerOptions off;
+  off.tracking.window_scans = 0;
+  const TrackStats before = Drive("recovery", 1, false, off);
+  EXPECT_EQ(before.false_confidence, 0);
+  ASSERT_EQ(before.relock.size(), 10u);
+  for (double t : before.relock) EXPECT_GT(t, 1.0);
 }
 
 TEST(TrackingSimTest, WithOdometryTheRecoveryCorridorRelocksFromDeadReckoning) {
@@ -147,7 +157,8 @@ TEST(TrackingSimTest, WithOdometryTheRecoveryCorridorRelocksFromDeadReckoning) {
   // pose is 40 mm off, its drift model says 0.35 m per axis, and the 3-5
   // reflectors at 8-15 m are fused with it. Measured (seed 1): every lock
   // 0.10 s after the first scan with 3 in view; 1.60 s when it was not used
-  // (global initialization refused them as weak or ambiguous). Margin: the
+  // (global initialization refused them as weak or ambiguous; without dead
+  // reckoning the window of scans locks in 0.10 s as well). Margin: the
   // issue's 0.25 s.
   const TrackStats st = Drive("recovery", 1, true);
   EXPECT_EQ(st.false_confidence, 0);
@@ -155,6 +166,7 @@ TEST(TrackingSimTest, WithOdometryTheRecoveryCorridorRelocksFromDeadReckoning) {
   for (double t : st.relock) EXPECT_LT(t, 0.25);
   LocalizerOptions off;
   off.tracking.dead_reckoning_max_sigma = 0.0;
+  off.tracking.window_scans = 0;  // the LiDAR-only re-acquisition, which would lock in 0.10 s too
   const TrackStats before = Drive("recovery", 1, true, off);
   ASSERT_EQ(before.relock.size(), 10u);
   for (double t : before.relock) EXPECT_GT(t, 1.0);

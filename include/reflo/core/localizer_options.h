@@ -169,6 +169,11 @@ struct TrackingOptions {
   // trace, LiDAR frame) is at most this; beyond it, and without odometry,
   // only initialization on the whole map. 0 turns it off. m.
   double dead_reckoning_max_sigma = 1.0;
+  // Lost or not yet localized, without a fix: the matches of up to this many
+  // consecutive refused initialization scans are solved together for the pose
+  // and one twist (at least 3 scans over 0.095 s; reported under
+  // status.max_position_sigma). 0 turns it off; at most 8.
+  int window_scans = 6;
   // Weak scans: 2+ matches whose geometry alone does not pass the position
   // sigma gate are fused with the prediction (its covariance as a prior) when
   // the prediction is good; the fused covariance decides status 3 or 4.
