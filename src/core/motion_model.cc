@@ -273,7 +273,7 @@ PredictionNoise MotionModel::Noise(double t) const {
 }
 
 Eigen::Vector2d DeskewToEnd(const Eigen::Vector2d& p_lidar, double t_beam, double t_end,
-                            const Eigen::Vector3d& twist, const Pose2& T_vehicle_lidar) {
+                            const Eigen::Vector3d& twist, const Pose2& T_vehicle_lidar, Eigen::Vector2d* d_yaw_rate) {
   // T_vehicle_lidar^-1 * T_end_beam * T_vehicle_lidar * p, with T_end_beam =
   // ExpSE2(twist, t_beam - t_end) the vehicle at beam time in the vehicle
   // frame at t_end. Written out: it runs for every match in every step of the
@@ -295,6 +295,20 @@ Eigen::Vector2d DeskewToEnd(const Eigen::Vector2d& p_lidar, double t_beam, doubl
   const double vy = sm * p_lidar.x() + cm * p_lidar.y() + T_vehicle_lidar.y;
   const double ex = c * vx - s * vy + (a * ux - b * uy) - T_vehicle_lidar.x;
   const double ey = s * vx + c * vy + (b * ux + a * uy) - T_vehicle_lidar.y;
+  if (d_yaw_rate != nullptr) {
+    // d/d(yaw rate) = dt * d/d(th); a' and b' are those of a and b above.
+    double da, db;
+    if (std::abs(th) < 1e-6) {
+      da = -th / 3.0;
+      db = 0.5 - th * th / 8.0;
+    } else {
+      da = (c * th - s) / (th * th);
+      db = (s * th - (1.0 - c)) / (th * th);
+    }
+    const double dex = (-s * vx - c * vy + (da * ux - db * uy)) * dt;
+    const double dey = (c * vx - s * vy + (db * ux + da * uy)) * dt;
+    *d_yaw_rate = Eigen::Vector2d(cm * dex + sm * dey, -sm * dex + cm * dey);
+  }
   return {cm * ex + sm * ey, -sm * ex + cm * ey};
 }
 

@@ -16,8 +16,6 @@ namespace {
 constexpr double kYawAccelPriorSigma = 0.5;
 constexpr int kIterations = 4;
 constexpr int kParams = 5;  // x, y, theta (T_map_lidar at t_end), yaw rate at t_ref, yaw acceleration
-// Forward-difference steps of the yaw rate and acceleration (rad/s, rad/s^2).
-constexpr double kStep[kParams] = {0.0, 0.0, 0.0, 1e-5, 1e-4};
 using Params = Eigen::Matrix<double, kParams, 1>;
 using Normal = Eigen::Matrix<double, kParams, kParams>;
 // Forward-difference step of the whole twist (m/s and rad/s).
@@ -31,13 +29,6 @@ bool Converged(const double* step, int n) {
     if (std::abs(step[k]) > limit[k]) return false;
   }
   return true;
-}
-
-// p_lidar de-skewed to t_end with the yaw rate at the middle of its interval.
-Eigen::Vector2d DeskewedToEnd(const TimedMatch& m, double yaw_rate, double yaw_accel, double t_end,
-                              double t_ref, const Eigen::Vector3d& twist, const Pose2& T_vehicle_lidar) {
-  const Eigen::Vector3d tw(twist.x(), twist.y(), yaw_rate + yaw_accel * (0.5 * (m.time + t_end) - t_ref));
-  return DeskewToEnd(m.p_lidar, m.time, t_end, tw, T_vehicle_lidar);
 }
 
 // The point residual in the LiDAR frame at t_end, e = p_end + R^T (t - p_map),
@@ -83,15 +74,35 @@ void WhitenedJacobian(const TimedMatch& m, const double* q, double c, double s, 
 void ScanTwistResidual(const TimedMatch& m, const double* q, double t_end, double t_ref,
                        const Eigen::Vector3d& twist, const Pose2& T_vehicle_lidar, Eigen::Vector2d* residual,
                        Eigen::Matrix<double, 2, 5>* jacobian) {
-  const Eigen::Vector2d p_end = DeskewedToEnd(m, q[3], q[4], t_end, t_ref, twist, T_vehicle_lidar);
+  // The yaw rate at the middle of the detection's interval: q[3] + q[4] * tau.
+  const double tau = 0.5 * (m.time + t_end) - t_ref;
+  const Eigen::Vector3d tw(twist.x(), twist.y(), q[3] + q[4] * tau);
+  Eigen::Vector2d dp_dyaw_rate;
+  const Eigen::Vector2d p_end =
+      DeskewToEnd(m.p_lidar, m.time, t_end, tw, T_vehicle_lidar, jacobian ? &dp_dyaw_rate : nullptr);
   Eigen::Matrix2d W;
   Eigen::Vector2d d_theta;
   const double c = std::cos(q[2]), s = std::sin(q[2]);
   *residual = Whitened(m, p_end, q, c, s, &W, &d_theta);
   if (jacobian == nullptr) return;
-  WhitenedJacobian<5>(m, q, c, s, W, d_theta, *residual, kStep, [&](const double* qp) {
-    return DeskewedToEnd(m, qp[3], qp[4], t_end, t_ref, twist, T_vehicle_lidar);
-  }, jacobian);
+  Eigen::Matrix2d Rt;
+  Rt << c, s, -s, c;
+  jacobian->leftCols<2>() = W * Rt;
+  jacobian->col(2) = W * d_theta;
+  // The yaw rate and acceleration bend p_end, which also turns the whitening
+  // (analytic: the forward differences of both were a fifth of a turning scan's step).
+  const Eigen::Vector2d e = p_end + Rt * Eigen::Vector2d(q[0] - m.p_map.x(), q[1] - m.p_map.y());  // unwhitened
+  const double r = std::max(p_end.norm(), 1e-3);
+  const Eigen::Vector2d u = p_end / r, n(-u.y(), u.x());
+  const Eigen::Matrix2d P = Eigen::Matrix2d::Identity() - u * u.transpose();  // d(u)/d(p_end) * r
+  Eigen::Matrix2d J90;
+  J90 << 0.0, -1.0, 1.0, 0.0;
+  Eigen::Matrix2d D;  // d(residual)/d(p_end)
+  D.row(0) = (u.transpose() + e.transpose() * P / r) / m.sigma_range;
+  D.row(1) = ((e.transpose() * J90 * P / r + n.transpose()) / r - n.dot(e) * u.transpose() / (r * r)) /
+             m.sigma_bearing;
+  jacobian->col(3) = D * dp_dyaw_rate;
+  jacobian->col(4) = jacobian->col(3) * tau;
 }
 
 bool EstimateScanYawRate(const TimedMatch* matches, int count, double t_end, double t_ref, double yaw_accel,

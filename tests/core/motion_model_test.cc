@@ -178,5 +178,24 @@ TEST(MotionModelTest, DeskewOnRotatingVehicle) {
   EXPECT_GT((p_beam - want).norm(), 0.3);  // the skew is real: 4 deg at ~7 m
 }
 
+TEST(MotionModelTest, DeskewYawRateDerivativeMatchesNumeric) {
+  // Turning (the sin/th branch), nearly straight (the series branch) and a
+  // mounted, yawed LiDAR; central differences are good to ~1e-9 here.
+  const Pose2 T_vehicle_lidar(0.3, 0.05, 0.02);
+  const Eigen::Vector2d p(-9.0, 1.5);
+  for (double omega : {1.4, -0.7, 1e-8, 0.0}) {
+    const Eigen::Vector3d xi(2.0, 0.1, omega);
+    Eigen::Vector2d d;
+    const Eigen::Vector2d base = DeskewToEnd(p, 9.955, 10.0, xi, T_vehicle_lidar, &d);
+    EXPECT_EQ(base, DeskewToEnd(p, 9.955, 10.0, xi, T_vehicle_lidar)) << "the derivative must not change the point";
+    const double h = 1e-6;
+    const Eigen::Vector2d numeric = (DeskewToEnd(p, 9.955, 10.0, xi + Eigen::Vector3d(0, 0, h), T_vehicle_lidar) -
+                                     DeskewToEnd(p, 9.955, 10.0, xi - Eigen::Vector3d(0, 0, h), T_vehicle_lidar)) /
+                                    (2.0 * h);
+    EXPECT_LT((d - numeric).norm(), 1e-7) << omega;
+    EXPECT_GT(d.norm(), 0.3) << omega;  // 9 m away, 45 ms: the yaw rate matters
+  }
+}
+
 }  // namespace
 }  // namespace reflo

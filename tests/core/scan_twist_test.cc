@@ -112,7 +112,8 @@ TEST(ScanTwistTest, JacobianMatchesNumericDerivatives) {
     ScanTwistResidual(m, qp, 10.0, 9.975, twist, T_vehicle_lidar, &rp, nullptr);
     ScanTwistResidual(m, qm, 10.0, 9.975, twist, T_vehicle_lidar, &rm, nullptr);
     const Eigen::Vector2d numeric = (rp - rm) / (2.0 * step[k]);
-    EXPECT_LT((J.col(k) - numeric).norm(), 1e-4 * std::max(1.0, numeric.norm())) << "column " << k;
+    // Analytic in every column (the motion ones were forward differences, good to 1e-4).
+    EXPECT_LT((J.col(k) - numeric).norm(), 1e-6 * std::max(1.0, numeric.norm())) << "column " << k;
   }
 }
 

@@ -124,8 +124,10 @@ class MotionModel {
 
 // Moves a point seen at beam time t_beam into the LiDAR frame at t_end, for a
 // vehicle moving with the vehicle-frame twist: translation AND rotation.
+// d_yaw_rate (may be null): the result's derivative by the twist's yaw rate.
 Eigen::Vector2d DeskewToEnd(const Eigen::Vector2d& p_lidar, double t_beam, double t_end,
-                            const Eigen::Vector3d& twist_vehicle, const Pose2& T_vehicle_lidar);
+                            const Eigen::Vector3d& twist_vehicle, const Pose2& T_vehicle_lidar,
+                            Eigen::Vector2d* d_yaw_rate = nullptr);
 
 }  // namespace reflo
 
