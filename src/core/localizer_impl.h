@@ -242,7 +242,8 @@ class LocalizerImpl final : public Localizer {
     window_scans_ = 0;
     window_.clear();
   }
-  // True with the pose, its covariance (vehicle frame), the twist and the rms (m) when the window gives a fix.
+  // True with the pose, its covariance (vehicle frame), the twist and the rms (m) when the
+  // window gives a fix.
   bool WindowFix(double stamp, const Pose2& T_guess_lidar, Pose2* T_map_vehicle, Eigen::Matrix3d* cov_vehicle,
                  Eigen::Vector3d* twist, double* rms);
 

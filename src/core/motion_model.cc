@@ -273,7 +273,8 @@ PredictionNoise MotionModel::Noise(double t) const {
 }
 
 Eigen::Vector2d DeskewToEnd(const Eigen::Vector2d& p_lidar, double t_beam, double t_end,
-                            const Eigen::Vector3d& twist, const Pose2& T_vehicle_lidar, Eigen::Vector2d* d_yaw_rate) {
+                            const Eigen::Vector3d& twist, const Pose2& T_vehicle_lidar,
+                            Eigen::Vector2d* d_yaw_rate) {
   // T_vehicle_lidar^-1 * T_end_beam * T_vehicle_lidar * p, with T_end_beam =
   // ExpSE2(twist, t_beam - t_end) the vehicle at beam time in the vehicle
   // frame at t_end. Written out: it runs for every match in every step of the

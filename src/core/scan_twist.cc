@@ -91,7 +91,8 @@ void ScanTwistResidual(const TimedMatch& m, const double* q, double t_end, doubl
   jacobian->col(2) = W * d_theta;
   // The yaw rate and acceleration bend p_end, which also turns the whitening
   // (analytic: the forward differences of both were a fifth of a turning scan's step).
-  const Eigen::Vector2d e = p_end + Rt * Eigen::Vector2d(q[0] - m.p_map.x(), q[1] - m.p_map.y());  // unwhitened
+  const Eigen::Vector2d a(q[0] - m.p_map.x(), q[1] - m.p_map.y());
+  const Eigen::Vector2d e = p_end + Rt * a;  // the residual before whitening
   const double r = std::max(p_end.norm(), 1e-3);
   const Eigen::Vector2d u = p_end / r, n(-u.y(), u.x());
   const Eigen::Matrix2d P = Eigen::Matrix2d::Identity() - u * u.transpose();  // d(u)/d(p_end) * r

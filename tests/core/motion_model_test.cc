@@ -187,11 +187,11 @@ TEST(MotionModelTest, DeskewYawRateDerivativeMatchesNumeric) {
     const Eigen::Vector3d xi(2.0, 0.1, omega);
     Eigen::Vector2d d;
     const Eigen::Vector2d base = DeskewToEnd(p, 9.955, 10.0, xi, T_vehicle_lidar, &d);
-    EXPECT_EQ(base, DeskewToEnd(p, 9.955, 10.0, xi, T_vehicle_lidar)) << "the derivative must not change the point";
-    const double h = 1e-6;
-    const Eigen::Vector2d numeric = (DeskewToEnd(p, 9.955, 10.0, xi + Eigen::Vector3d(0, 0, h), T_vehicle_lidar) -
-                                     DeskewToEnd(p, 9.955, 10.0, xi - Eigen::Vector3d(0, 0, h), T_vehicle_lidar)) /
-                                    (2.0 * h);
+    EXPECT_EQ(base, DeskewToEnd(p, 9.955, 10.0, xi, T_vehicle_lidar)) << "the point must not change";
+    const Eigen::Vector3d h(0.0, 0.0, 1e-6);
+    const Eigen::Vector2d numeric = (DeskewToEnd(p, 9.955, 10.0, xi + h, T_vehicle_lidar) -
+                                     DeskewToEnd(p, 9.955, 10.0, xi - h, T_vehicle_lidar)) /
+                                    (2.0 * h.z());
     EXPECT_LT((d - numeric).norm(), 1e-7) << omega;
     EXPECT_GT(d.norm(), 0.3) << omega;  // 9 m away, 45 ms: the yaw rate matters
   }
