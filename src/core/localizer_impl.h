@@ -32,7 +32,9 @@ constexpr double kMinSpread = 0.05;
 enum class TrackState { kUninitialized, kTracking, kLost };
 
 // What one association + solve attempt ended in.
-enum class Attempt { kOk, kFewMatches, kWeakGeometry, kRms };
+// kPoorFit: a geometry the gate would pass, failed by residuals that widen
+// it (a bent scan); the fix is returned for the re-de-skew to try.
+enum class Attempt { kOk, kFewMatches, kWeakGeometry, kPoorFit, kRms };
 
 FailReason ReasonOf(Attempt a);
 
@@ -189,9 +191,12 @@ class LocalizerImpl final : public Localizer {
   // lags a yaw-rate ramp by about 0.1 s: 0.5 rad/s at a corner entry, which
   // turns the scan's first beams by 1 deg. The yaw rate is estimated from this
   // scan's own matches (EstimateScanYawRate), weighed against the one used,
-  // and where they differ the scan is de-skewed with it and solved again.
-  bool RedeskewFromFix(double stamp, double dt, const Pose2& T_pred, const Eigen::Vector3d& used,
-                       Pose2* T_map_vehicle);
+  // and where they differ the scan is de-skewed with it and solved again
+  // (kSolvedAgain, *T_map_vehicle replaced). kKept: the first fix stands.
+  // kBent: the scan's rate contradicts that fix, which must not be reported.
+  enum class Redeskew { kKept, kSolvedAgain, kBent };
+  Redeskew RedeskewFromFix(double stamp, double dt, const Pose2& T_pred, const Eigen::Vector3d& used,
+                           Pose2* T_map_vehicle);
 
   // A fix made without a measured velocity (the first, or the first after a
   // blind stretch) from a scan bent by the vehicle's motion: the scan's own

@@ -25,6 +25,7 @@ FailReason ReasonOf(Attempt a) {
     case Attempt::kFewMatches:
       return FailReason::kNoAssociation;
     case Attempt::kWeakGeometry:
+    case Attempt::kPoorFit:
       return FailReason::kWeakGeometry;
     case Attempt::kRms:
       return FailReason::kRms;
@@ -89,7 +90,14 @@ Attempt LocalizerImpl::Solve(const Pose2& T_guess, double sxy, double sth, Pose2
       result_.covariance = TransformCovariance(cov, T, T_lidar_vehicle_);
       cov_lidar = HonestCovariance(T, rms);
       const double sigma = std::sqrt(std::max(0.0, cov_lidar(0, 0) + cov_lidar(1, 1)));
-      if (!(sigma <= options_.status.max_position_sigma)) return Attempt::kWeakGeometry;
+      if (!(sigma <= options_.status.max_position_sigma)) {
+        // Residuals that alone widen a good geometry past the gate say the
+        // scan is bent (a wrong de-skew), not that it is weak.
+        const double scale = std::max(1.0, rms / options_.refinement.sigma_range);
+        if (!(sigma <= options_.status.max_position_sigma * scale)) return Attempt::kWeakGeometry;
+        *T_map_vehicle = T * T_lidar_vehicle_;
+        return Attempt::kPoorFit;
+      }
     }
   }
   if (!(rms <= options_.status.normal_rms) || !T.allFinite()) return Attempt::kRms;

@@ -5,6 +5,7 @@
 
 #include "localizer_impl.h"
 
+
 namespace reflo::internal {
 
 bool LocalizerImpl::IsJump(const Pose2& T_map_vehicle, const Pose2& T_pred, double dt) const {
@@ -65,7 +66,8 @@ bool LocalizerImpl::TrackAt(double stamp, double dt, const Pose2& T_pred, const 
   } else if (attempt == Attempt::kOk) {
     if (IsJump(T_map_vehicle, T_pred, dt)) {
       *reason = FailReason::kJump;
-    } else if (RedeskewFromFix(stamp, dt, T_pred, motion_.DeskewTwist(stamp), &T_map_vehicle)) {
+    } else if (RedeskewFromFix(stamp, dt, T_pred, motion_.DeskewTwist(stamp), &T_map_vehicle) !=
+               Redeskew::kBent) {
       Accept(stamp, T_map_vehicle, fix_cov_);
       return true;
     } else {
@@ -73,12 +75,46 @@ bool LocalizerImpl::TrackAt(double stamp, double dt, const Pose2& T_pred, const 
       RestoreAttempt(stamp, T_pred, sxy, sth);
     }
   }
+  const Pose2 T_poor_fit = T_map_vehicle;
   if (SearchYawRate(stamp, dt, T_pred, sxy, sth, &T_map_vehicle)) {
     Accept(stamp, T_map_vehicle, fix_cov_);
     return true;
   }
+  // A poor fit that no constant yaw rate unbends (a rate changing within the
+  // scan): the scan's own yaw rate and acceleration may (turn_ramps seed 4,
+  // an S-bend: 6 matches at rms 58 mm, else fused with the prediction and
+  // reported 0.45 deg off). Reported only when solved again with them, and
+  // only in a turn: driving straight, a poor fit is far reflectors hit by a
+  // beam or two, whose yaw rate is noise (recovery: 0.14 deg off at status 1).
+  const Eigen::Vector3d used = motion_.DeskewTwist(stamp);
+  const bool turning =
+      options_.motion.deskew == DeskewMode::kPerBeam &&
+      (std::abs(used.z()) >= kTurningYawRate || std::abs(motion_.yaw_accel()) >= kRedeskewYawAccel);
+  if (attempt == Attempt::kPoorFit && turning && !IsJump(T_poor_fit, T_pred, dt)) {
+    // The model's own yaw acceleration first: the de-skew twist leaves it out
+    // (DeskewTwist) and lags a ramp by 0.1 s, 0.47 rad/s in an S-bend.
+    Eigen::Vector3d twist;
+    double t_ref = 0.0;
+    if (motion_.HistoryTwistAt(&twist, &t_ref)) {
+      DeskewVarying(stamp, twist, t_ref, Eigen::Vector3d(motion_.accel(), 0.0, motion_.yaw_accel()));
+      ClearFix();
+      if (Solve(T_poor_fit * T_vehicle_lidar_, options_.matching.prediction_sigma_xy,
+                options_.matching.prediction_sigma_theta, &T_map_vehicle) == Attempt::kOk &&
+          !IsJump(T_map_vehicle, T_pred, dt)) {
+        Accept(stamp, T_map_vehicle, fix_cov_);
+        return true;
+      }
+      RestoreAttempt(stamp, T_pred, sxy, sth);
+    }
+    T_map_vehicle = T_poor_fit;
+    if (RedeskewFromFix(stamp, dt, T_pred, used, &T_map_vehicle) == Redeskew::kSolvedAgain) {
+      Accept(stamp, T_map_vehicle, fix_cov_);
+      return true;
+    }
+    RestoreAttempt(stamp, T_pred, sxy, sth);
+  }
   // A weak scan whose matches agree with a good prediction updates it.
-  const bool weak = attempt == Attempt::kWeakGeometry ||
+  const bool weak = attempt == Attempt::kWeakGeometry || attempt == Attempt::kPoorFit ||
                     (attempt == Attempt::kFewMatches &&
                      static_cast<int>(matches_.size()) >= options_.tracking.fuse_min_matched);
   if (weak && options_.tracking.fuse_weak && PriorIsGood(stamp, P_pred_lidar, max_prior_sigma) &&

@@ -7,6 +7,7 @@
 
 #include "localizer_impl.h"
 
+
 namespace reflo::internal {
 
 // De-skew with a twist that changes linearly in time: twist at t_ref, accel per second. Each
@@ -37,11 +38,11 @@ void LocalizerImpl::DeskewWith(double stamp, const Eigen::Vector3d& twist) {
 // the scan is de-skewed with it and solved again.
 // False when that yaw rate contradicts the fix and the scan cannot be solved
 // with it: the fix is bent and must not be reported.
-bool LocalizerImpl::RedeskewFromFix(double stamp, double dt, const Pose2& T_pred, const Eigen::Vector3d& used,
-                                    Pose2* T_map_vehicle) {
+LocalizerImpl::Redeskew LocalizerImpl::RedeskewFromFix(double stamp, double dt, const Pose2& T_pred,
+                                                       const Eigen::Vector3d& used, Pose2* T_map_vehicle) {
   if (options_.motion.deskew != DeskewMode::kPerBeam || !(dt > 0.0) || dt > kMaxRedeskewInterval ||
       motion_.OdometryCovers(stamp, stamp)) {
-    return true;
+    return Redeskew::kKept;
   }
   const double t_mid = stamp - 0.5 * dt;
   Eigen::Vector3d previous;
@@ -59,7 +60,7 @@ bool LocalizerImpl::RedeskewFromFix(double stamp, double dt, const Pose2& T_pred
   const bool after_drop = dt > 1.5 * kScanPeriod;
   if (!after_drop && std::abs(used.z()) < kTurningYawRate && std::abs(between - used.z()) < kRedeskewYawRate &&
       std::abs(yaw_accel) < kRedeskewYawAccel && std::abs(motion_.yaw_accel()) < kRedeskewYawAccel) {
-    return true;
+    return Redeskew::kKept;
   }
   BuildTimedMatches();
   // The scan's own yaw rate and acceleration (the fitted one as its prior)...
@@ -68,7 +69,7 @@ bool LocalizerImpl::RedeskewFromFix(double stamp, double dt, const Pose2& T_pred
   if (!EstimateScanYawRate(timed_.data(), static_cast<int>(timed_.size()), stamp, t_ref, motion_.yaw_accel(),
                            used, *T_map_vehicle * T_vehicle_lidar_, T_vehicle_lidar_, &scan_twist) ||
       !(scan_twist.sigma_yaw_rate <= kMaxScanYawRateSigma)) {
-    return true;
+    return Redeskew::kKept;
   }
   // The fitted yaw acceleration lags a ramp's end by the fit's span: the scan
   // may already turn steadily, so a steady turn is tried too (turn_ramps seed
@@ -124,7 +125,7 @@ bool LocalizerImpl::RedeskewFromFix(double stamp, double dt, const Pose2& T_pred
     yaw_rate += w_scan * p_ramp * (ramp.yaw_rate - scan_twist.yaw_rate);
     accel += w_scan * p_ramp * (ramp.yaw_accel - scan_twist.yaw_accel);
   }
-  if (std::abs(yaw_rate - used.z()) < kRedeskewYawRate) return true;
+  if (std::abs(yaw_rate - used.z()) < kRedeskewYawRate) return Redeskew::kKept;
   DeskewVarying(stamp, Eigen::Vector3d(used.x(), used.y(), yaw_rate), t_ref,
                 Eigen::Vector3d(0.0, 0.0, accel));
   // Solved again from the scan-twist pose, which goes with this de-skew (the
@@ -135,19 +136,19 @@ bool LocalizerImpl::RedeskewFromFix(double stamp, double dt, const Pose2& T_pred
             &T_again) == Attempt::kOk &&
       !IsJump(T_again, T_pred, dt)) {
     *T_map_vehicle = T_again;
-    return true;
+    return Redeskew::kSolvedAgain;
   }
   // The scan's own yaw rate contradicts the one the first fix was made with:
   // that fix is bent, not a pose to report (a 1.2 rad/s step gave one 1.9 deg off).
   if (std::abs(yaw_rate - used.z()) > kRedeskewContradiction) {
     ClearFix();
-    return false;
+    return Redeskew::kBent;
   }
   // The first solve stands (its result fields are restored by solving it again).
   DeskewWith(stamp, used);
   Solve(*T_map_vehicle * T_vehicle_lidar_, options_.matching.prediction_sigma_xy,
         options_.matching.prediction_sigma_theta, T_map_vehicle);
-  return true;
+  return Redeskew::kKept;
 }
 
 // Without a measured velocity the scan is de-skewed with the carried one,
@@ -341,7 +342,7 @@ bool LocalizerImpl::SearchYawRate(double stamp, double dt, const Pose2& T_pred, 
     RestoreAttempt(stamp, T_pred, sxy, sth);
     return false;
   }
-  if (!RedeskewFromFix(stamp, dt, T_pred, twist, T_map_vehicle)) {
+  if (RedeskewFromFix(stamp, dt, T_pred, twist, T_map_vehicle) == Redeskew::kBent) {
     RestoreAttempt(stamp, T_pred, sxy, sth);
     return false;
   }

@@ -102,6 +102,22 @@ TEST(TrackingSimTest, TurnRampsWithoutOdometryNeverLosesLock) {
   }
 }
 
+TEST(TrackingSimTest, TheSBendsBentScanIsSolvedWithTheModelsYawAcceleration) {
+  // In the S-bend the yaw rate runs from -1.4 to 1.4 rad/s at 4.7 rad/s^2; the
+  // de-skew twist (no acceleration) lags it by 0.47 rad/s, so one scan fits
+  // its 6 matches at rms 30-60 mm, no constant rate tried unbends it, and it
+  // was fused with the prediction. Measured (seeds 4, 9, 10): heading max
+  // 0.202 / 0.170 / 0.167 deg and max 8.3 / 9.7 / 11.6 mm; before,
+  // 0.448 / 0.558 / 0.529 deg and 16.8 / 25.2 / 23.5 mm. Margins: 0.25 deg
+  // (1.2x) and the 15 mm.
+  for (uint64_t seed : {4, 9, 10}) {
+    const TrackStats st = Drive("turn_ramps", seed, false);
+    EXPECT_EQ(st.false_confidence, 0) << seed;
+    EXPECT_LT(st.max_pos, 0.015) << seed;
+    EXPECT_LT(st.max_head, DegToRad(0.25)) << seed;
+  }
+}
+
 TEST(TrackingSimTest, UTurnSurveyWithoutOdometry) {
   // Measured (seed 1): 0 status 4/5, max 10.1 mm, heading max 0.161 deg. Margins: 15 mm and 0.3 deg (the issue's).
   const TrackStats st = Drive("uturn_survey", 1, false);
