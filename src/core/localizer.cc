@@ -149,13 +149,7 @@ void LocalizerImpl::Initialize(double stamp) {
       ok = true;
     }
     if (ok) {
-      ClearInitCandidates();
-      motion_.Reset(/*carry_velocity=*/true);
-      if (scan_twist) motion_.SeedTwist(stamp, *scan_twist);
-      failures_ = 0;
-      lost_tentative_ = lost;
-      state_ = TrackState::kTracking;
-      Accept(stamp, T_map_vehicle, cov);
+      StartTracking(stamp, T_map_vehicle, cov, scan_twist, /*twist_measured=*/false);
       return;
     }
     reason = ReasonOf(attempt);
@@ -165,7 +159,6 @@ void LocalizerImpl::Initialize(double stamp) {
     double rms = 0.0;
     if (WindowFix(stamp, init.T_map_lidar, &T_map_vehicle, &cov, &twist, &rms)) {
       const int matched = static_cast<int>(matches_.size());
-      ClearInitCandidates();
       ClearFix();
       FillAssociations(T_map_vehicle * T_vehicle_lidar_);
       result_.matched = matched;
@@ -173,11 +166,7 @@ void LocalizerImpl::Initialize(double stamp) {
       result_.geometry = Geometry::kCollinear;  // a window of weak scans: status 3 at best
       result_.has_covariance = true;
       result_.covariance = cov;
-      motion_.Reset(/*carry_velocity=*/true);
-      motion_.SeedTwist(stamp, twist);
-      failures_ = 0;
-      state_ = TrackState::kTracking;
-      Accept(stamp, T_map_vehicle, cov, /*twist_measured=*/true);
+      StartTracking(stamp, T_map_vehicle, cov, twist, /*twist_measured=*/true);
       return;
     }
   }
@@ -192,6 +181,18 @@ void LocalizerImpl::Initialize(double stamp) {
     result_.T_map_vehicle = Pose2();
     result_.velocity.setZero();
   }
+}
+
+void LocalizerImpl::StartTracking(double stamp, const Pose2& T_map_vehicle, const Eigen::Matrix3d& cov_vehicle,
+                                  const std::optional<Eigen::Vector3d>& twist, bool twist_measured) {
+  const bool lost = state_ == TrackState::kLost;
+  ClearInitCandidates();
+  motion_.Reset(/*carry_velocity=*/true);
+  if (twist) motion_.SeedTwist(stamp, *twist);
+  failures_ = 0;
+  lost_tentative_ = lost;
+  state_ = TrackState::kTracking;
+  Accept(stamp, T_map_vehicle, cov_vehicle, twist_measured);
 }
 
 void LocalizerImpl::Accept(double stamp, const Pose2& T_map_vehicle, const Eigen::Matrix3d& cov_vehicle,

@@ -228,6 +228,12 @@ class LocalizerImpl final : public Localizer {
   // kMinCandidateSpan) with its sigma from their scatter; false without.
   // The newest must be at most kMaxCandidateGap before stamp.
   bool CandidateTwist(double stamp, TwistPrior* prior) const;
+  // The scan-twist fit's prior sigma where nothing better is known: a third
+  // of the fastest motion (m/s, m/s, rad/s).
+  Eigen::Vector3d WeakTwistSigma() const {
+    const MotionOptions& mo = options_.motion;
+    return Eigen::Vector3d(mo.max_speed / 3.0, mo.max_speed / 3.0, mo.max_yaw_rate / 3.0);
+  }
 
   // A refused initialization fix alone is too uncertain to report: 4
   // reflectors at 15-16.5 m, one beam each, give a sigma of 40-60 mm across
@@ -284,6 +290,11 @@ class LocalizerImpl final : public Localizer {
 
   void Initialize(double stamp);
 
+  // The first fix after initialization or a lost track: the motion model
+  // keeps its decaying velocity, seeded with the twist the scans measured
+  // of themselves when there is one; then Accept.
+  void StartTracking(double stamp, const Pose2& T_map_vehicle, const Eigen::Matrix3d& cov_vehicle,
+                     const std::optional<Eigen::Vector3d>& twist, bool twist_measured);
   // twist_measured: the fix solved for its own twist over several scans
   // (WindowFix), so it is no tentative first fix of an unknown motion.
   void Accept(double stamp, const Pose2& T_map_vehicle, const Eigen::Matrix3d& cov_vehicle,

@@ -39,7 +39,7 @@ bool LocalizerImpl::WindowFix(double stamp, const Pose2& T_guess_lidar, Pose2* T
   TwistPrior prior;
   if (!CandidateTwist(stamp, &prior)) {
     prior.twist.setZero();
-    prior.sigma = Eigen::Vector3d(mo.max_speed / 3.0, mo.max_speed / 3.0, mo.max_yaw_rate / 3.0);
+    prior.sigma = WeakTwistSigma();
   }
   ScanTwistFit fit;
   if (!EstimateScanTwist(window_.data(), count, stamp, prior.twist, prior.sigma, T_guess_lidar,

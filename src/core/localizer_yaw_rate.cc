@@ -174,8 +174,7 @@ std::optional<Eigen::Vector3d> LocalizerImpl::SolveWithScanTwist(double stamp, c
   matcher_.AssociateWithSigma(points_, T_start, sxy, sth, &matches_);
   BuildTimedMatches();
   const MotionOptions& mo = options_.motion;
-  const Eigen::Vector3d prior_sigma =
-      prior ? prior->sigma : Eigen::Vector3d(mo.max_speed / 3.0, mo.max_speed / 3.0, mo.max_yaw_rate / 3.0);
+  const Eigen::Vector3d prior_sigma = prior ? prior->sigma : WeakTwistSigma();
   ScanTwistFit fit;
   bool use = static_cast<int>(timed_.size()) >= kMinScanTwistMatches &&
              EstimateScanTwist(timed_.data(), static_cast<int>(timed_.size()), stamp, prior ? prior->twist : used,
