@@ -126,6 +126,7 @@ void LocalizerImpl::Initialize(double stamp) {
   FailReason reason = init.outcome == InitOutcome::kAmbiguous      ? FailReason::kInitAmbiguous
                       : init.outcome == InitOutcome::kNoHypothesis ? FailReason::kInitNoHypothesis
                                                                    : FailReason::kFewDetections;
+  if (init.outcome == InitOutcome::kAmbiguous) HoldAmbiguous(stamp);
   if (init.outcome == InitOutcome::kLocked) {
     Pose2 T_map_vehicle;
     Attempt attempt = Solve(init.T_map_lidar, options_.matching.prediction_sigma_xy,
@@ -149,24 +150,19 @@ void LocalizerImpl::Initialize(double stamp) {
       ok = true;
     }
     if (ok) {
-      StartTracking(stamp, T_map_vehicle, cov, scan_twist, /*twist_measured=*/false);
+      StartTracking(stamp, T_map_vehicle, cov, scan_twist, /*from_window=*/false);
       return;
     }
     reason = ReasonOf(attempt);
     AddInitCandidate(stamp, init.T_map_lidar * T_lidar_vehicle_);
-    AddToWindow(stamp, init.T_map_lidar);
+    // One candidate: the chain has just started afresh.
+    const bool joined = num_candidates_ == 1 && num_held_ > 0 && JoinHeldScans(stamp, init.T_map_lidar);
+    AddToWindow(stamp, init.T_map_lidar, /*afresh=*/num_candidates_ == 1 && !joined);
     Eigen::Vector3d twist;
     double rms = 0.0;
     if (WindowFix(stamp, init.T_map_lidar, &T_map_vehicle, &cov, &twist, &rms)) {
-      const int matched = static_cast<int>(matches_.size());
-      ClearFix();
-      FillAssociations(T_map_vehicle * T_vehicle_lidar_);
-      result_.matched = matched;
-      result_.rms = rms;
-      result_.geometry = Geometry::kCollinear;  // a window of weak scans: status 3 at best
-      result_.has_covariance = true;
-      result_.covariance = cov;
-      StartTracking(stamp, T_map_vehicle, cov, twist, /*twist_measured=*/true);
+      FillWindowResult(T_map_vehicle, cov, rms);
+      StartTracking(stamp, T_map_vehicle, cov, twist, /*from_window=*/true);
       return;
     }
   }
@@ -184,15 +180,31 @@ void LocalizerImpl::Initialize(double stamp) {
 }
 
 void LocalizerImpl::StartTracking(double stamp, const Pose2& T_map_vehicle, const Eigen::Matrix3d& cov_vehicle,
-                                  const std::optional<Eigen::Vector3d>& twist, bool twist_measured) {
+                                  const std::optional<Eigen::Vector3d>& twist, bool from_window) {
   const bool lost = state_ == TrackState::kLost;
-  ClearInitCandidates();
+  if (from_window) {
+    num_held_ = 0;
+    follow_window_ = true;  // the weak scans after it join the window (FollowWindow)
+  } else {
+    ClearInitCandidates();
+  }
   motion_.Reset(/*carry_velocity=*/true);
   if (twist) motion_.SeedTwist(stamp, *twist);
   failures_ = 0;
   lost_tentative_ = lost;
   state_ = TrackState::kTracking;
-  Accept(stamp, T_map_vehicle, cov_vehicle, twist_measured);
+  Accept(stamp, T_map_vehicle, cov_vehicle, /*twist_measured=*/from_window);
+}
+
+void LocalizerImpl::FillWindowResult(const Pose2& T_map_vehicle, const Eigen::Matrix3d& cov_vehicle, double rms) {
+  const int matched = static_cast<int>(matches_.size());  // this scan's, as AddToWindow associated them
+  ClearFix();
+  FillAssociations(T_map_vehicle * T_vehicle_lidar_);
+  result_.matched = matched;
+  result_.rms = rms;
+  result_.geometry = Geometry::kCollinear;  // a window of weak scans: status 3 at best
+  result_.has_covariance = true;
+  result_.covariance = cov_vehicle;
 }
 
 void LocalizerImpl::Accept(double stamp, const Pose2& T_map_vehicle, const Eigen::Matrix3d& cov_vehicle,

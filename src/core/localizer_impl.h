@@ -222,8 +222,18 @@ class LocalizerImpl final : public Localizer {
   void AddInitCandidate(double stamp, const Pose2& T_map_vehicle);
   void ClearInitCandidates() {
     num_candidates_ = 0;
+    num_held_ = 0;
     ClearWindow();
   }
+  // In a regular layout a few far reflectors fit positions one pitch apart
+  // equally well, and initialization refuses the scan as ambiguous (recovery
+  // seed 4: the first 4 scans back in view, 0.30 s to the lock). Such scans
+  // are held; when a chain of refused hypotheses starts, each held scan is
+  // initialized again within reach of the next one's pose (a region a
+  // fraction of the pitch wide), and those that lock unambiguously there join
+  // the chain and the window ahead of it, oldest first.
+  void HoldAmbiguous(double stamp);
+  bool JoinHeldScans(double stamp, const Pose2& T_init_lidar);
   // The mean twist of the kept hypotheses (at least kMinCandidates over
   // kMinCandidateSpan) with its sigma from their scatter; false without.
   // The newest must be at most kMaxCandidateGap before stamp.
@@ -248,7 +258,7 @@ class LocalizerImpl final : public Localizer {
   // poses' heading gate (tracking.fuse_max_heading_sigma), status 3 at best.
   // AddToWindow: this scan's matches at the initialization pose T_init_lidar
   // (the window starts afresh when the candidates did).
-  void AddToWindow(double stamp, const Pose2& T_init_lidar);
+  void AddToWindow(double stamp, const Pose2& T_init_lidar, bool afresh);
   void ClearWindow() {
     window_scans_ = 0;
     window_.clear();
@@ -293,8 +303,22 @@ class LocalizerImpl final : public Localizer {
   // The first fix after initialization or a lost track: the motion model
   // keeps its decaying velocity, seeded with the twist the scans measured
   // of themselves when there is one; then Accept.
+  // from_window: the fix is WindowFix's, whose window then follows the track.
   void StartTracking(double stamp, const Pose2& T_map_vehicle, const Eigen::Matrix3d& cov_vehicle,
-                     const std::optional<Eigen::Vector3d>& twist, bool twist_measured);
+                     const std::optional<Eigen::Vector3d>& twist, bool from_window);
+  // The result fields of a window's fix (status 3 at best).
+  void FillWindowResult(const Pose2& T_map_vehicle, const Eigen::Matrix3d& cov_vehicle, double rms);
+  // After a window's fix, a weak scan the fusion cannot report (sigma over
+  // tracking.fuse_max_position_sigma) joins the window, which is solved again
+  // and reported within the window's own gates: the scans right after a
+  // window's fix are as weak as those it was made of, and the window has
+  // more of them than the fusion's prior (else the lock flickers to status 4).
+  // Ends with the first scan reported otherwise, or a miss.
+  bool FollowWindow(double stamp, const Pose2& T_map_lidar);
+  void StopFollowingWindow() {
+    if (follow_window_) ClearInitCandidates();
+    follow_window_ = false;
+  }
   // twist_measured: the fix solved for its own twist over several scans
   // (WindowFix), so it is no tentative first fix of an unknown motion.
   void Accept(double stamp, const Pose2& T_map_vehicle, const Eigen::Matrix3d& cov_vehicle,
@@ -362,6 +386,18 @@ class LocalizerImpl final : public Localizer {
   std::array<int, kMaxWindowScans> window_counts_{};     // matches per scan in window_
   std::array<double, kMaxWindowScans> window_stamps_{};  // s, scan ends
   int window_scans_ = 0;
+  struct HeldScan {
+    double stamp = 0.0;  // s, scan end
+    std::vector<Detection> detections;
+    std::vector<Eigen::Vector2d> points;
+  };
+  static constexpr int kMaxHeldScans = kMaxCandidates - 1;
+  // The motion between a held scan and the next, unknown: 1-sigma per second.
+  static constexpr double kHeldSpeedSigma = 1.0;     // m/s
+  static constexpr double kHeldYawRateSigma = 0.3;   // rad/s
+  std::array<HeldScan, kMaxHeldScans> held_{};  // ambiguous initialization scans, oldest first
+  int num_held_ = 0;
+  bool follow_window_ = false;  // the window of the track's first fix is still open
   std::vector<int> near_;          // map reflectors near a matched one, for AliasWithin
 };
 

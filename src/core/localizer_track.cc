@@ -38,8 +38,12 @@ void LocalizerImpl::Track(double stamp) {
   FailReason reason = FailReason::kNone;
   if (TrackAt(stamp, dt, T_pred, P_pred_lidar, sxy, sth, radius, options_.tracking.fuse_max_prior_sigma,
               /*alias_radius=*/0.0, &reason)) {
+    // Reported without the window: the window is done.
+    const bool by_window = window_scans_ > 0 && window_stamps_[window_scans_ - 1] == stamp;
+    if (IsLocalized(result_.status) && !by_window) StopFollowingWindow();
     return;
   }
+  StopFollowingWindow();
   Miss(stamp, T_pred, DetectionReason(reason));
 }
 
@@ -277,6 +281,7 @@ bool LocalizerImpl::Fuse(double stamp, const Pose2& T_pred_lidar, const Eigen::M
     Accept(stamp, T_map_vehicle, cov_vehicle);  // kCollinear caps it at status 3
     return true;
   }
+  if (FollowWindow(stamp, f.T_map_lidar)) return true;
   // Consistent but not certain enough to report: the track follows it, the scan is status 4.
   motion_.AddPose(stamp, T_map_vehicle);
   P_ = cov_vehicle;

@@ -8,10 +8,9 @@
 
 namespace reflo::internal {
 
-void LocalizerImpl::AddToWindow(double stamp, const Pose2& T_init_lidar) {
+void LocalizerImpl::AddToWindow(double stamp, const Pose2& T_init_lidar, bool afresh) {
   if (options_.tracking.window_scans == 0) return;
-  // AddInitCandidate has just run: one candidate means it started afresh.
-  if (num_candidates_ <= 1) ClearWindow();
+  if (afresh) ClearWindow();
   matcher_.AssociateWithSigma(points_, T_init_lidar, options_.matching.prediction_sigma_xy,
                               options_.matching.prediction_sigma_theta, &matches_);
   BuildTimedMatches(kAveragedRangeRadii);
@@ -27,6 +26,79 @@ void LocalizerImpl::AddToWindow(double stamp, const Pose2& T_init_lidar) {
   window_counts_[window_scans_] = n;
   window_stamps_[window_scans_] = stamp;
   ++window_scans_;
+}
+
+void LocalizerImpl::HoldAmbiguous(double stamp) {
+  if (options_.tracking.window_scans == 0) return;
+  if (num_held_ > 0 && !(stamp - held_[num_held_ - 1].stamp <= kMaxCandidateGap)) num_held_ = 0;
+  if (num_held_ == kMaxHeldScans) {
+    std::rotate(held_.begin(), held_.begin() + 1, held_.end());  // swaps the vectors: no allocation
+    --num_held_;
+  }
+  HeldScan& h = held_[num_held_++];
+  h.stamp = stamp;
+  h.detections = detections_;
+  h.points = points_;
+}
+
+bool LocalizerImpl::JoinHeldScans(double stamp, const Pose2& T_init_lidar) {
+  // Newest first, each associated within reach of the pose after it: the
+  // pitch-wide ambiguity of the whole map is not there at 0.1-0.3 m.
+  std::array<Pose2, kMaxHeldScans> resolved;
+  int first = num_held_;
+  Pose2 T_next = T_init_lidar;
+  double t_next = stamp;
+  const MatchOptions& mo = options_.matching;
+  for (int i = num_held_ - 1; i >= 0; --i) {
+    const double gap = t_next - held_[i].stamp;
+    if (!(gap > 0.0) || gap > kMaxCandidateGap) break;
+    const double sxy = std::hypot(mo.prediction_sigma_xy, kHeldSpeedSigma * gap);
+    const double sth = std::hypot(mo.prediction_sigma_theta, kHeldYawRateSigma * gap);
+    matcher_.AssociateWithSigma(held_[i].points, T_next, sxy, sth, &matches_);
+    if (static_cast<int>(matches_.size()) < mo.min_matched) break;
+    pairs_.clear();
+    for (const Match& m : matches_)
+      pairs_.push_back(PointPair{held_[i].points[m.detection], nav_index_.point(m.map_index), 1.0});
+    Pose2 T = T_next;
+    double rms = 0.0;
+    if (SolveRigid2D(pairs_.data(), static_cast<int>(pairs_.size()), &T, &rms) != SolveStatus::kOk ||
+        !(rms <= options_.tracking.fuse_max_residual) || IsJump(T, T_next, gap)) {
+      break;
+    }
+    resolved[i] = T;
+    T_next = T;
+    t_next = held_[i].stamp;
+    first = i;
+  }
+  const bool joined = first < num_held_;
+  if (joined) {
+    // Into the window ahead of this scan, each with its own detections. Not
+    // into the chain: their poses, from 3-4 far reflectors, would bend the
+    // twist the chain measures.
+    ClearWindow();
+    for (int i = first; i < num_held_; ++i) {
+      detections_.swap(held_[i].detections);
+      points_.swap(held_[i].points);
+      AddToWindow(held_[i].stamp, resolved[i], /*afresh=*/false);
+      detections_.swap(held_[i].detections);
+      points_.swap(held_[i].points);
+    }
+  }
+  num_held_ = 0;
+  return joined;
+}
+
+bool LocalizerImpl::FollowWindow(double stamp, const Pose2& T_map_lidar) {
+  if (!follow_window_ || window_scans_ == 0) return false;
+  AddToWindow(stamp, T_map_lidar, /*afresh=*/false);
+  Pose2 T_map_vehicle;
+  Eigen::Matrix3d cov;
+  Eigen::Vector3d twist;
+  double rms = 0.0;
+  if (!WindowFix(stamp, T_map_lidar, &T_map_vehicle, &cov, &twist, &rms)) return false;
+  FillWindowResult(T_map_vehicle, cov, rms);
+  Accept(stamp, T_map_vehicle, cov, /*twist_measured=*/true);
+  return true;
 }
 
 bool LocalizerImpl::WindowFix(double stamp, const Pose2& T_guess_lidar, Pose2* T_map_vehicle,

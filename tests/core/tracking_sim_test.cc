@@ -4,6 +4,7 @@
 // a stated margin; the same figures are in the README's second accuracy table.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -26,6 +27,8 @@ struct TrackStats {
   // Lock after a blind stretch (>= 0.5 s with fewer than 3 in view): from the
   // first scan with 3 or more in view to the first localized one, s.
   std::vector<double> relock;
+  // Scans with 3 or more in view not localized within 0.5 s after such a lock.
+  int flicker = 0;
   double mean_pos() const { return localized ? sum_pos / localized : 0.0; }
   double share() const { return in_view ? static_cast<double>(in_view_localized) / in_view : 0.0; }
 };
@@ -48,7 +51,7 @@ TrackStats Drive(const std::string& name, uint64_t seed, bool odometry, const Lo
   Scan scan;
   PoseRecord truth;
   bool locked = false;
-  double blind_since = -1.0, relock_from = -1.0;
+  double blind_since = -1.0, relock_from = -1.0, relocked_at = -1.0;
   while (simulator.Next(&scan, &truth)) {
     while (next_odom < odom.size() && odom[next_odom].stamp <= scan.EndTime())
       (*loc)->AddOdometry(odom[next_odom++]);
@@ -67,7 +70,9 @@ TrackStats Drive(const std::string& name, uint64_t seed, bool odometry, const Lo
     if (relock_from >= 0.0 && ok) {
       st.relock.push_back(r.stamp - relock_from);
       relock_from = -1.0;
+      relocked_at = r.stamp;
     }
+    if (relocked_at >= 0.0 && r.stamp - relocked_at < 0.5 && truth.matched >= 3 && !ok) ++st.flicker;
     locked = locked || ok;
     if (locked && (r.status == NavStatus::kMismatch || r.status == NavStatus::kFailure)) ++st.lost_after_lock;
     if (!ok) continue;
@@ -81,9 +86,10 @@ TrackStats Drive(const std::string& name, uint64_t seed, bool odometry, const Lo
   }
   std::printf(
       "%s seed %d %s: status 4/5 %d, localized with >= 3 in view %.1f %%, mean %.2f mm, max %.1f mm, "
-      "heading max %.3f deg, false confidence %d\n",
+      "heading max %.3f deg, false confidence %d, lock max %.2f s, not localized after a lock %d\n",
       name.c_str(), static_cast<int>(seed), odometry ? "odometry" : "LiDAR only", st.lost_after_lock,
-      100.0 * st.share(), 1e3 * st.mean_pos(), 1e3 * st.max_pos, RadToDeg(st.max_head), st.false_confidence);
+      100.0 * st.share(), 1e3 * st.mean_pos(), 1e3 * st.max_pos, RadToDeg(st.max_head), st.false_confidence,
+      st.relock.empty() ? 0.0 : *std::max_element(st.relock.begin(), st.relock.end()), st.flicker);
   return st;
 }
 
@@ -151,21 +157,43 @@ TEST(TrackingSimTest, CorridorExitKeepsConfidenceHonest) {
 TEST(TrackingSimTest, BackingOutOfTheRecoveryCorridorRelocksFromAWindowOfScans) {
   // Backing out at 2 m/s after a blind stretch, the 4 reflectors seen first
   // lie at 15-16.5 m, one beam each, on both sides of the scan's seam: no
-  // single scan is certain enough. Measured (seed 1): every lock 0.20 s after
-  // the first scan with 3 in view, the window's fixes 4-41 mm off; 1.60 s
+  // single scan is certain enough. Measured (seed 1): locks 0.10-0.20 s after
+  // the first scan with 3 in view (median 0.15), max error 47 mm; 1.60 s
   // without the window (its own twist, then 7 reflectors in view). Bounds:
   // the 0.25 s; without the window, over 1 s.
+  // After the lock the weak scans join the window: 1 scan with 3 or more in
+  // view not localized within 0.5 s of a lock (14 when they were fused alone).
   const TrackStats st = Drive("recovery", 1, false);
   EXPECT_EQ(st.false_confidence, 0);
   EXPECT_LT(st.max_pos, 0.06);
   ASSERT_EQ(st.relock.size(), 10u);
   for (double t : st.relock) EXPECT_LE(t, 0.25 + 1e-6);
+  EXPECT_LE(st.flicker, 3);
   LocalizerOptions off;
   off.tracking.window_scans = 0;
   const TrackStats before = Drive("recovery", 1, false, off);
   EXPECT_EQ(before.false_confidence, 0);
   ASSERT_EQ(before.relock.size(), 10u);
   for (double t : before.relock) EXPECT_GT(t, 1.0);
+}
+
+TEST(TrackingSimTest, AmbiguousScansJoinTheWindowAndTheWindowFollowsTheLock) {
+  // Back in view, the first scans of recovery seed 4 are ambiguous between
+  // positions one 3 m pitch apart; held, they join the window once a chain of
+  // hypotheses starts, and after the window's fix the weak scans join it too
+  // instead of flickering to status 4. Measured (seeds 4, 5, 6): lock max
+  // 0.20 / 0.20 / 0.25 s (before: 0.30 / 0.25 / 0.25), scans with 3 or more in
+  // view not localized within 0.5 s after a lock 0 / 0 / 0 (14 / 11 / 8),
+  // localized with 3 or more in view 99.0 % each (98.2-98.3 %), false
+  // confidence 0. Bounds: the 0.25 s; 2 flickers; 98.5 %.
+  for (uint64_t seed : {4, 5, 6}) {
+    const TrackStats st = Drive("recovery", seed, false);
+    EXPECT_EQ(st.false_confidence, 0) << seed;
+    ASSERT_EQ(st.relock.size(), 10u) << seed;
+    for (double t : st.relock) EXPECT_LE(t, 0.25 + 1e-6) << seed;
+    EXPECT_LE(st.flicker, 2) << seed;
+    EXPECT_GE(st.share(), 0.985) << seed;
+  }
 }
 
 TEST(TrackingSimTest, WithOdometryTheRecoveryCorridorRelocksFromDeadReckoning) {
