@@ -223,6 +223,7 @@ class LocalizerImpl final : public Localizer {
   void ClearInitCandidates() {
     num_candidates_ = 0;
     num_held_ = 0;
+    follow_window_ = false;
     ClearWindow();
   }
   // In a regular layout a few far reflectors fit positions one pitch apart
@@ -317,7 +318,6 @@ class LocalizerImpl final : public Localizer {
   bool FollowWindow(double stamp, const Pose2& T_map_lidar);
   void StopFollowingWindow() {
     if (follow_window_) ClearInitCandidates();
-    follow_window_ = false;
   }
   // twist_measured: the fix solved for its own twist over several scans
   // (WindowFix), so it is no tentative first fix of an unknown motion.
