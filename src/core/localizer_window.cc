@@ -62,9 +62,14 @@ bool LocalizerImpl::JoinHeldScans(double stamp, const Pose2& T_init_lidar) {
     Pose2 T = T_next;
     double rms = 0.0;
     if (SolveRigid2D(pairs_.data(), static_cast<int>(pairs_.size()), &T, &rms) != SolveStatus::kOk ||
-        !(rms <= options_.tracking.fuse_max_residual) || IsJump(T, T_next, gap)) {
+        IsJump(T, T_next, gap)) {
       break;
     }
+    // Every match explained as initialization's verification would have it.
+    bool explained = true;
+    for (const PointPair& pair : pairs_)
+      explained = explained && (T * pair.p_source - pair.p_target).norm() <= options_.init.verify_gate;
+    if (!explained) break;
     resolved[i] = T;
     T_next = T;
     t_next = held_[i].stamp;
