@@ -127,13 +127,7 @@ bool LocalizerImpl::WindowFix(double stamp, const Pose2& T_guess_lidar, Pose2* T
     return false;
   // Every match must agree with the one motion: a hypothesis that changed
   // its association within the window does not.
-  Eigen::Vector2d e;
-  double q[6] = {fit.T_map_lidar.x, fit.T_map_lidar.y, fit.T_map_lidar.theta,
-                 fit.twist.x(),     fit.twist.y(),     fit.twist.z()};
-  for (const TimedMatch& m : window_) {
-    ScanTwistFullResidual(m, q, stamp, T_vehicle_lidar_, &e, nullptr);
-    if (!(e.norm() <= options_.tracking.fuse_max_residual)) return false;
-  }
+  if (!(fit.max_whitened <= options_.tracking.fuse_max_residual)) return false;
   const int dof = 2 * count - 6;
   const double scale2 = dof > 0 ? std::max(1.0, fit.chi2 / dof) : 1.0;
   const Eigen::Matrix3d cov_lidar = fit.pose_cov * scale2;

@@ -219,12 +219,14 @@ bool EstimateScanTwist(const TimedMatch* matches, int count, double t_end, const
   fit->pose_cov = cov.topLeftCorner<3, 3>();
   double sq = 0.0;
   fit->chi2 = 0.0;
+  fit->max_whitened = 0.0;
   for (int i = 0; i < count; ++i) {
     const Eigen::Vector2d p_end = DeskewToEnd(matches[i].p_lidar, matches[i].time, t_end, fit->twist,
                                               T_vehicle_lidar);
     sq += (fit->T_map_lidar * p_end - matches[i].p_map).squaredNorm();
     ScanTwistFullResidual(matches[i], q.data(), t_end, T_vehicle_lidar, &e, nullptr);
     fit->chi2 += e.squaredNorm();
+    fit->max_whitened = std::max(fit->max_whitened, e.norm());
   }
   fit->rms = std::sqrt(sq / count);
   return true;

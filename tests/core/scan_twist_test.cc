@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -163,6 +164,19 @@ TEST(ScanTwistTest, RecoversTheTwistOfAReversingScanFromNoVelocity) {
     EXPECT_NEAR(fit.twist.z(), twist.z(), 0.05);
     EXPECT_LT((fit.T_map_lidar.translation() - T_end.translation()).norm(), 0.002);
     EXPECT_LT(fit.rms, 0.025);
+    // The largest whitened residual, which WindowFix gates: the one residual
+    // the fit reports beside chi2, so between the mean's and the sum's root.
+    double largest = 0.0;
+    const double q[6] = {fit.T_map_lidar.x, fit.T_map_lidar.y, fit.T_map_lidar.theta,
+                         fit.twist.x(),     fit.twist.y(),     fit.twist.z()};
+    for (const TimedMatch& match : m) {
+      Eigen::Vector2d e;
+      ScanTwistFullResidual(match, q, t_end, T_vehicle_lidar, &e, nullptr);
+      largest = std::max(largest, e.norm());
+    }
+    EXPECT_NEAR(fit.max_whitened, largest, 1e-9);
+    EXPECT_GE(fit.max_whitened, std::sqrt(fit.chi2 / static_cast<double>(m.size())) - 1e-12);
+    EXPECT_LE(fit.max_whitened, std::sqrt(fit.chi2) + 1e-12);
   }
 }
 

@@ -58,6 +58,7 @@ struct ScanTwistFit {
   Eigen::Matrix3d pose_cov = Eigen::Matrix3d::Zero();   // of (x, y, theta) of T_map_lidar, twist free
   double rms = 0.0;                                    // m, of the point residuals after the fit
   double chi2 = 0.0;                                   // sum of the squared whitened residuals (no prior)
+  double max_whitened = 0.0;                           // the largest whitened residual's norm (sigmas)
 };
 
 // A vehicle that re-acquires its track knows no velocity, yet it moves: at
