@@ -229,10 +229,11 @@ class LocalizerImpl final : public Localizer {
   // In a regular layout a few far reflectors fit positions one pitch apart
   // equally well, and initialization refuses the scan as ambiguous (recovery
   // seed 4: the first 4 scans back in view, 0.30 s to the lock). Such scans
-  // are held; when a chain of refused hypotheses starts, each held scan is
-  // initialized again within reach of the next one's pose (a region a
-  // fraction of the pitch wide), and those that lock unambiguously there join
-  // the chain and the window ahead of it, oldest first.
+  // are held; when a chain of refused hypotheses starts, each held scan, newest
+  // first, is associated within reach of the next one's pose (a fraction of
+  // the pitch) and, when every match is explained, joins the window ahead of
+  // it. Not the chain: their SVD poses from 3-4 far reflectors would bend the
+  // twist it measures. JoinHeldScans: true when any joined.
   void HoldAmbiguous(double stamp);
   bool JoinHeldScans(double stamp, const Pose2& T_init_lidar);
   // The mean twist of the kept hypotheses (at least kMinCandidates over

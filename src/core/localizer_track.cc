@@ -5,7 +5,6 @@
 
 #include "localizer_impl.h"
 
-
 namespace reflo::internal {
 
 bool LocalizerImpl::IsJump(const Pose2& T_map_vehicle, const Pose2& T_pred, double dt) const {

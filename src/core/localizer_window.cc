@@ -62,7 +62,7 @@ bool LocalizerImpl::JoinHeldScans(double stamp, const Pose2& T_init_lidar) {
     Pose2 T = T_next;
     double rms = 0.0;
     if (SolveRigid2D(pairs_.data(), static_cast<int>(pairs_.size()), &T, &rms) != SolveStatus::kOk ||
-        IsJump(T, T_next, gap)) {
+        IsJump(T * T_lidar_vehicle_, T_next * T_lidar_vehicle_, gap)) {
       break;
     }
     // Every match explained as initialization's verification would have it.
@@ -77,9 +77,7 @@ bool LocalizerImpl::JoinHeldScans(double stamp, const Pose2& T_init_lidar) {
   }
   const bool joined = first < num_held_;
   if (joined) {
-    // Into the window ahead of this scan, each with its own detections. Not
-    // into the chain: their poses, from 3-4 far reflectors, would bend the
-    // twist the chain measures.
+    // Into the window ahead of this scan, each with its own detections.
     ClearWindow();
     for (int i = first; i < num_held_; ++i) {
       detections_.swap(held_[i].detections);
