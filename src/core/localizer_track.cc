@@ -274,13 +274,20 @@ bool LocalizerImpl::Fuse(double stamp, const Pose2& T_pred_lidar, const Eigen::M
   result_.geometry = Geometry::kCollinear;
   result_.has_covariance = true;
   result_.covariance = cov_vehicle;
+  // Right after a window's fix and without odometry, the prediction carries
+  // the window's twist but not its uncertainty (the lateral speed is known
+  // to 0.1-0.5 m/s), so the fusion trusts it too much (recovery seed 8: fused
+  // scans 85 mm off at a 22 mm sigma); the window, which solves the twist
+  // again with the new scan, goes first. With odometry the prediction is good.
+  const bool window_first = !motion_.OdometryCovers(motion_.last_stamp(), stamp);
+  if (window_first && FollowWindow(stamp, f.T_map_lidar)) return true;
   const double sigma = std::sqrt(std::max(0.0, f.covariance(0, 0) + f.covariance(1, 1)));
   if (sigma <= options_.tracking.fuse_max_position_sigma &&
       std::sqrt(std::max(0.0, f.covariance(2, 2))) <= options_.tracking.fuse_max_heading_sigma) {
     Accept(stamp, T_map_vehicle, cov_vehicle);  // kCollinear caps it at status 3
     return true;
   }
-  if (FollowWindow(stamp, f.T_map_lidar)) return true;
+  if (!window_first && FollowWindow(stamp, f.T_map_lidar)) return true;
   // Consistent but not certain enough to report: the track follows it, the scan is status 4.
   motion_.AddPose(stamp, T_map_vehicle);
   P_ = cov_vehicle;
