@@ -161,8 +161,9 @@ TEST(TrackingSimTest, BackingOutOfTheRecoveryCorridorRelocksFromAWindowOfScans) 
   // the first scan with 3 in view (median 0.15), max error 47 mm; 1.60 s
   // without the window (its own twist, then 7 reflectors in view). Bounds:
   // the 0.25 s; without the window, over 1 s.
-  // After the lock the weak scans join the window: 1 scan with 3 or more in
-  // view not localized within 0.5 s of a lock (14 when they were fused alone).
+  // After the lock the weak scans join the window: no scan with 3 or more in
+  // view is left unlocalized within 0.5 s of a lock (14 when they were fused
+  // alone).
   const TrackStats st = Drive("recovery", 1, false);
   EXPECT_EQ(st.false_confidence, 0);
   EXPECT_LT(st.max_pos, 0.06);
