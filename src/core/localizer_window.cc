@@ -1,6 +1,8 @@
 // A fix from the last few refused initialization scans solved together
 // (LocalizerImpl::WindowFix): re-acquisition on far reflectors in a narrow
-// cone, where no single scan is certain enough to report.
+// cone, where no single scan is certain enough to report. Ambiguous scans
+// held before the window starts join it (JoinHeldScans), and after its fix
+// the weak scans that follow join it too (FollowWindow).
 #include <algorithm>
 #include <cmath>
 
