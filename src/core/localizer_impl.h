@@ -9,6 +9,7 @@
 #define REFLO_SRC_CORE_LOCALIZER_IMPL_H_
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <memory>
 #include <optional>
@@ -330,8 +331,10 @@ class LocalizerImpl final : public Localizer {
   // matched/rms/covariance/associations and fix_cov_ on kOk.
   Attempt Solve(const Pose2& T_guess, double sxy, double sth, Pose2* T_map_vehicle);
 
-  // SVD pose of the current matches_ from *T; false when the solve fails.
-  bool SolvePairs(Pose2* T, double* rms);
+  // SVD pose of the current matches_ of `points` (a scan's detections in the
+  // LiDAR frame, points_ unless said) from *T; false when the solve fails.
+  bool SolvePairs(Pose2* T, double* rms) { return SolvePairs(points_, T, rms); }
+  bool SolvePairs(const std::vector<Eigen::Vector2d>& points, Pose2* T, double* rms);
 
   void FillAssociations(const Pose2& T_map_lidar);
 
@@ -348,6 +351,8 @@ class LocalizerImpl final : public Localizer {
   // Covariance of T_map_lidar for the matched observations (BuildObservations'
   // noise), scaled up when the residuals are larger than the range noise.
   Eigen::Matrix3d HonestCovariance(const Pose2& T_map_lidar, double rms) const;
+  // That scale on the sigmas: rms over the range noise, at least 1.
+  double ResidualScale(double rms) const { return std::max(1.0, rms / options_.refinement.sigma_range); }
 
   const LocalizerOptions options_;
   const ReflectorMap nav_map_;

@@ -93,8 +93,7 @@ Attempt LocalizerImpl::Solve(const Pose2& T_guess, double sxy, double sth, Pose2
       if (!(sigma <= options_.status.max_position_sigma)) {
         // Residuals that alone widen a good geometry past the gate say the
         // scan is bent (a wrong de-skew), not that it is weak.
-        const double scale = std::max(1.0, rms / options_.refinement.sigma_range);
-        if (!(sigma <= options_.status.max_position_sigma * scale)) return Attempt::kWeakGeometry;
+        if (!(sigma <= options_.status.max_position_sigma * ResidualScale(rms))) return Attempt::kWeakGeometry;
         *T_map_vehicle = T * T_lidar_vehicle_;
         return Attempt::kPoorFit;
       }
@@ -111,10 +110,10 @@ Attempt LocalizerImpl::Solve(const Pose2& T_guess, double sxy, double sth, Pose2
 }
 
 // SVD pose of the current matches_ from *T; false when the solve fails.
-bool LocalizerImpl::SolvePairs(Pose2* T, double* rms) {
+bool LocalizerImpl::SolvePairs(const std::vector<Eigen::Vector2d>& points, Pose2* T, double* rms) {
   pairs_.clear();
   for (const Match& m : matches_)
-    pairs_.push_back(PointPair{points_[m.detection], nav_index_.point(m.map_index), 1.0});
+    pairs_.push_back(PointPair{points[m.detection], nav_index_.point(m.map_index), 1.0});
   Pose2 T_new = *T;
   if (SolveRigid2D(pairs_.data(), static_cast<int>(pairs_.size()), &T_new, rms) != SolveStatus::kOk)
     return false;
@@ -172,7 +171,7 @@ Eigen::Matrix3d LocalizerImpl::HonestCovariance(const Pose2& T_map_lidar, double
     Eigen::Matrix<double, 2, 3> J;
     if (RangeBearingResidual(observations_[k], T_map_lidar, gn, &r, &J)) info += J.transpose() * J;
   }
-  const double scale = std::max(1.0, rms / options_.refinement.sigma_range);
+  const double scale = ResidualScale(rms);
   const Eigen::Matrix3d cov = info.inverse() * (scale * scale);
   return cov.allFinite() ? cov : Eigen::Matrix3d::Identity() * std::numeric_limits<double>::infinity();
 }

@@ -58,13 +58,9 @@ bool LocalizerImpl::JoinHeldScans(double stamp, const Pose2& T_init_lidar) {
     const double sth = std::hypot(mo.prediction_sigma_theta, kHeldYawRateSigma * gap);
     matcher_.AssociateWithSigma(held_[i].points, T_next, sxy, sth, &matches_);
     if (static_cast<int>(matches_.size()) < mo.min_matched) break;
-    pairs_.clear();
-    for (const Match& m : matches_)
-      pairs_.push_back(PointPair{held_[i].points[m.detection], nav_index_.point(m.map_index), 1.0});
     Pose2 T = T_next;
     double rms = 0.0;
-    if (SolveRigid2D(pairs_.data(), static_cast<int>(pairs_.size()), &T, &rms) != SolveStatus::kOk ||
-        IsJump(T * T_lidar_vehicle_, T_next * T_lidar_vehicle_, gap)) {
+    if (!SolvePairs(held_[i].points, &T, &rms) || IsJump(T * T_lidar_vehicle_, T_next * T_lidar_vehicle_, gap)) {
       break;
     }
     // Every match explained as initialization's verification would have it.

@@ -7,7 +7,6 @@
 
 #include "localizer_impl.h"
 
-
 namespace reflo::internal {
 
 // De-skew with a twist that changes linearly in time: twist at t_ref, accel per second. Each
@@ -36,8 +35,8 @@ void LocalizerImpl::DeskewWith(double stamp, const Eigen::Vector3d& twist) {
 // the yaw rate is also estimated from the scan's own matches
 // (EstimateScanYawRate), weighed against the one used, and where they differ
 // the scan is de-skewed with it and solved again.
-// False when that yaw rate contradicts the fix and the scan cannot be solved
-// with it: the fix is bent and must not be reported.
+// kBent when that yaw rate contradicts the fix and the scan cannot be solved
+// with it: the fix must not be reported.
 LocalizerImpl::Redeskew LocalizerImpl::RedeskewFromFix(double stamp, double dt, const Pose2& T_pred,
                                                        const Eigen::Vector3d& used, Pose2* T_map_vehicle) {
   if (options_.motion.deskew != DeskewMode::kPerBeam || !(dt > 0.0) || dt > kMaxRedeskewInterval ||
@@ -195,7 +194,7 @@ std::optional<Eigen::Vector3d> LocalizerImpl::SolveWithScanTwist(double stamp, c
   }
   if (use) {
     // The pose with the twist free, as uncertain as the residuals say.
-    const double scale = std::max(1.0, result_.rms / options_.refinement.sigma_range);
+    const double scale = ResidualScale(result_.rms);
     const Eigen::Matrix3d cov_twist = TransformCovariance(fit.pose_cov * (scale * scale),
                                                           T_second * T_vehicle_lidar_, T_lidar_vehicle_);
     if (cov_twist.trace() > fix_cov_.trace()) fix_cov_ = cov_twist;
