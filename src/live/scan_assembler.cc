@@ -66,7 +66,7 @@ void ScanAssembler::Start(const Packet& packet) {
 
 void ScanAssembler::Add(const Packet& packet, double host_mono, double host_wall) {
   const PacketHeader& h = packet.header;
-  if (h.num_points_scan == 0 || h.num_points_packet == 0 ||
+  if (h.num_points_scan == 0 || h.num_points_scan > kMaxPointsPerScan || h.num_points_packet == 0 ||
       static_cast<int>(h.first_index) + h.num_points_packet > h.num_points_scan) {
     ++counters_.inconsistent;
     return;

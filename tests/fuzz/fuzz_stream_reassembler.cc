@@ -1,6 +1,7 @@
 // The TCP scan-data stream: bytes in chunks whose sizes come from the input
 // (first byte: chunk size), through StreamReassembler and ScanAssembler, as
-// the driver's receive loop runs them. Buffered bytes must stay bounded.
+// the driver's receive loop runs them. Buffered bytes and scans must stay
+// bounded.
 #include <cstdlib>
 
 #include "reflo/live/scan_assembler.h"
@@ -15,6 +16,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   long scans = 0;
   reflo::live::ScanAssembler assembler([&scans](reflo::live::AssembledScan&& scan) {
     if (scan.scan.ranges.size() != scan.scan.intensities.size()) std::abort();
+    if (scan.scan.ranges.size() > static_cast<size_t>(reflo::live::kMaxPointsPerScan)) std::abort();
     ++scans;
   });
   reflo::live::Packet packet;

@@ -154,6 +154,30 @@ TEST(ScanAssemblerTest, InconsistentGeometryIsRejected) {
   EXPECT_EQ(c.assembler.counters().inconsistent, 2u);
 }
 
+TEST(ScanAssemblerTest, MorePointsThanAnyR2000SendsIsRejected) {
+  // A whole scan in one packet, first with the UHD's 25,200 points, then with
+  // one more: only the first is a scan.
+  for (const int points : {kMaxPointsPerScan, kMaxPointsPerScan + 1}) {
+    PacketHeader h;
+    h.scan_number = 3;
+    h.packet_number = 1;
+    h.scan_frequency_mhz = 10000;
+    h.num_points_scan = static_cast<uint16_t>(points);
+    h.angular_increment = 3600000 / kMaxPointsPerScan;
+    h.first_angle = -1800000;
+    const std::vector<PacketPoint> pts(2);
+    std::vector<uint8_t> bytes;
+    EncodePacket(h, pts.data(), pts.size(), &bytes);
+    Collector c;
+    c.Add(bytes);
+    c.assembler.Flush();
+    const bool accepted = points <= kMaxPointsPerScan;
+    ASSERT_EQ(c.scans.size(), accepted ? 1u : 0u) << points;
+    EXPECT_EQ(c.assembler.counters().inconsistent, accepted ? 0u : 1u) << points;
+    if (accepted) EXPECT_EQ(c.scans[0].scan.ranges.size(), static_cast<size_t>(points));
+  }
+}
+
 TEST(ScanAssemblerTest, HeaderSizes60And76GiveIdenticalScans) {
   Collector c60, c76;
   for (const auto& p : ScanPackets(3, 1.0, 60)) c60.Add(p);

@@ -14,6 +14,11 @@
 
 namespace reflo::live {
 
+// The most points per scan any R2000 sends (UHD, 25,200 at 10 Hz). A header
+// claiming more is corrupt: accepting it would allocate and hand on a scan of
+// up to 65,535 "no return" beams.
+constexpr int kMaxPointsPerScan = 25200;
+
 // One revolution as delivered by the scanner.
 struct AssembledScan {
   Scan scan;                     // stamp on the scanner clock (sync when non-zero, else raw)
@@ -35,7 +40,7 @@ struct AssemblerCounters {
   uint64_t partial_scans = 0;
   uint64_t missing_packets = 0;    // gaps in packet_number
   uint64_t out_of_order = 0;       // packets rejected: number or index went backwards / duplicate
-  uint64_t inconsistent = 0;       // packets rejected: geometry disagrees with the scan's
+  uint64_t inconsistent = 0;       // packets rejected: geometry disagrees with the scan's, or > kMaxPointsPerScan
   uint64_t skipped_scans = 0;      // scan_number jumps (whole scans never seen)
 };
 
