@@ -115,6 +115,25 @@ TEST_F(DetectCliTest, SimulatedSceneGivesTheKnownReflectorsInTheLidarFrame) {
   EXPECT_NE(out.find("detections per scan:"), std::string::npos) << out;
   EXPECT_NE(out.find("background"), std::string::npos) << out;
   EXPECT_NE(err.find(std::to_string(kScans) + " scans"), std::string::npos) << err;
+  EXPECT_EQ(out.find("outside the range window"), std::string::npos) << out;
+
+  // A range window that hides the reflectors beyond 9 m: the summary says so
+  // and names the brightest hidden return (the 25 m background is dim).
+  std::ofstream(dir_ + "/near.yaml") << "extraction: {centre_method: circle_fit, max_range: 9}\n";
+  ASSERT_EQ(Run("detect --scans=" + dir_ + "/scans.log --detections_out=" + dir_ + "/det.csv --summary --config=" +
+                    dir_ + "/near.yaml",
+                &err, &out),
+            0)
+      << err;
+  const size_t at = out.find("outside the range window [0.40, 9.0] m: ");
+  ASSERT_NE(at, std::string::npos) << out;
+  const size_t brightest = out.find("the brightest ", at);
+  ASSERT_NE(brightest, std::string::npos) << out;
+  double intensity = 0.0, range = 0.0;
+  ASSERT_EQ(std::sscanf(out.c_str() + brightest, "the brightest %lf at %lf m", &intensity, &range), 2) << out;
+  EXPECT_GE(intensity, 3000.0);
+  EXPECT_GT(range, 9.0);
+  EXPECT_LT(range, 12.0);
 }
 
 TEST_F(DetectCliTest, RealRecordingOneDetectionPerScanAtTheMeasuredRange) {
@@ -138,6 +157,32 @@ TEST_F(DetectCliTest, RealRecordingOneDetectionPerScanAtTheMeasuredRange) {
   EXPECT_EQ(accepted, 296);  // 296 scans, measured: one each
   EXPECT_NEAR(sum / accepted, 0.909, 0.003);  // measured 908.3 mm
   EXPECT_NE(out.find("1: 296 scans"), std::string::npos) << out;
+  EXPECT_EQ(out.find("outside the range window"), std::string::npos) << out;
+}
+
+TEST_F(DetectCliTest, RealRecordingInsideMinRangeSaysWhereTheReflectorWent) {
+  // The reflector's centre at 0.40 m: its near face (0.355 m) is inside the
+  // default min_range (0.4 m), so nothing bright is a candidate.
+  const std::string log = std::string(REFLO_SHARED_DIR) + "/real/hokuyo_ust30lx/logs/bs_exp_400/scans.log";
+  struct stat st;
+  if (stat(log.c_str(), &st) != 0) GTEST_SKIP() << "shared/ real recordings not found (" << log << ")";
+  std::ofstream(dir_ + "/r45.yaml") << "extraction: {reflector_radius: 0.045}\n";
+  std::string err, out;
+  ASSERT_EQ(Run("detect --scans=" + log + " --detections_out=" + dir_ + "/det.csv --summary --config=" + dir_ +
+                    "/r45.yaml",
+                &err, &out),
+            0)
+      << err;
+  const size_t at = out.find("outside the range window [0.40, 30.0] m: ");
+  ASSERT_NE(at, std::string::npos) << out;
+  double intensity = 0.0, range = 0.0;
+  ASSERT_EQ(std::sscanf(out.c_str() + out.find("the brightest ", at), "the brightest %lf at %lf m", &intensity, &range),
+            2)
+      << out;
+  // Measured: 12,434 at 0.361 m (the reflector peaks at 12-21k, the rest of
+  // the scene at 2.4-3.4k).
+  EXPECT_GT(intensity, 10000.0);
+  EXPECT_NEAR(range, 0.36, 0.01);
 }
 
 TEST_F(DetectCliTest, BadUsageAndBadInputAreExitTwoWithoutOutput) {

@@ -40,11 +40,27 @@ void DetectSummary::Add(const Scan& scan, double min_range, double max_range, co
       if (std::isfinite(c.radius_fit)) radius_fits_.push_back(c.radius_fit);
     }
   }
+  bool bright_outside = false;
   for (int k = 0; k < n && k < static_cast<int>(scan.intensities.size()); ++k) {
     const double r = scan.ranges[k];
-    if (!Scan::IsReturn(r) || r < min_range || r > max_range || !std::isfinite(scan.intensities[k])) continue;
-    (in_cluster_[k] ? candidate_ : background_)[BinOf(scan.intensities[k])]++;
+    const double intensity = scan.intensities[k];
+    if (!Scan::IsReturn(r) || !std::isfinite(intensity)) continue;
+    if (r < min_range || r > max_range) {
+      if (intensity >= threshold) {
+        bright_outside = true;
+        ++bright_outside_;
+        if (intensity > brightest_outside_) {
+          brightest_outside_ = intensity;
+          brightest_outside_range_ = r;
+        }
+      }
+      continue;
+    }
+    (in_cluster_[k] ? candidate_ : background_)[BinOf(intensity)]++;
   }
+  if (bright_outside) ++scans_with_bright_outside_;
+  min_range_ = min_range;
+  max_range_ = max_range;
   thresholds_.push_back(threshold);
   per_scan_.push_back(accepted);
 }
@@ -99,6 +115,13 @@ std::string DetectSummary::Text(double map_radius, bool automatic) const {
     out += std::abs(est - map_radius) > 0.003
                ? " -- differs by more than 3 mm: check the map's radius (extraction.reflector_radius)\n"
                : "\n";
+  }
+  if (bright_outside_ > 0) {
+    out += Format("outside the range window [%.2f, %.1f] m: %.0f returns at or above the threshold in %.0f scans",
+                  min_range_, max_range_, static_cast<double>(bright_outside_),
+                  static_cast<double>(scans_with_bright_outside_));
+    out += Format(", the brightest %.0f at %.3f m -- not detected there (extraction.min_range, extraction.max_range)\n",
+                  brightest_outside_, brightest_outside_range_);
   }
   return out;
 }

@@ -1,7 +1,8 @@
 // `reflo detect --summary`: what a site engineer checks on a new scanner or
 // reflector type — the intensities of the background and of the candidate
 // clusters, the threshold the extractor chose, detections per scan, why
-// candidates were refused, and the reflector radius the data suggest.
+// candidates were refused, the reflector radius the data suggest, and bright
+// returns that the range window [min_range, max_range] hides.
 #ifndef REFLO_TOOLS_DETECT_SUMMARY_H_
 #define REFLO_TOOLS_DETECT_SUMMARY_H_
 
@@ -33,6 +34,13 @@ class DetectSummary {
   std::vector<int> per_scan_;            // accepted detections of each scan
   std::array<long, 6> reasons_{};        // by RejectReason
   std::vector<double> radius_fits_;      // m, accepted detections with a fit
+  // Returns at or above the scan's threshold outside [min_range, max_range]:
+  // a reflector there is never a candidate, and nothing else would say why.
+  long bright_outside_ = 0;
+  long scans_with_bright_outside_ = 0;
+  double brightest_outside_ = 0.0;        // intensity
+  double brightest_outside_range_ = 0.0;  // m
+  double min_range_ = 0.0, max_range_ = 0.0;  // m, the last scan's window
   std::vector<unsigned char> in_cluster_;  // scratch
 };
 
