@@ -15,5 +15,12 @@ if command -v ccache > /dev/null; then LAUNCHER=(-DCMAKE_CXX_COMPILER_LAUNCHER=c
 cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ "${LAUNCHER[@]}" \
   -DREFLO_FUZZ=ON -DREFLO_BUILD_TESTS=OFF -DREFLO_BUILD_BENCHMARKS=OFF -DREFLO_FUZZ_SECONDS="$SECONDS_EACH" > /dev/null
 cmake --build "$BUILD" -j"$JOBS" --target reflo_fuzzers
+# ASan keeps every distinct allocation stack (30 frames by default) for its
+# reports; fuzzed YAML keeps adding new ones, and a 43-minute run of
+# fuzz_map_yaml fell to a quarter of a fresh process's rate (fuzz_config spent
+# 35 % of its time in StackDepot::Put). With 4 frames the depot stays small;
+# detection is unchanged, and a finding's reproducer can be run again with
+# ASAN_OPTIONS unset for full stacks.
+export ASAN_OPTIONS="${ASAN_OPTIONS:-malloc_context_size=4}"
 # One fuzzer per core: each is a single process.
 (cd "$BUILD" && ctest -L fuzz -R "${REFLO_FUZZ_FILTER:-.}" -j"$JOBS" --output-on-failure)
