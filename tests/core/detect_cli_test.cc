@@ -62,6 +62,22 @@ class DetectCliTest : public ::testing::Test {
     if (out) *out = Slurp(dir_ + "/stdout");
     return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
   }
+  // The path of a real UST-30LX log, or "" when shared/ is absent.
+  static std::string RealLog(const std::string& name) {
+    const std::string log = std::string(REFLO_SHARED_DIR) + "/real/hokuyo_ust30lx/logs/" + name + "/scans.log";
+    struct stat st;
+    return stat(log.c_str(), &st) == 0 ? log : "";
+  }
+  // `detect --summary` with the map's radius (45 mm) and otherwise defaults.
+  void DetectWithTheMapsRadius(const std::string& log, std::string* out) {
+    std::ofstream(dir_ + "/r45.yaml") << "extraction: {reflector_radius: 0.045}\n";
+    std::string err;
+    ASSERT_EQ(Run("detect --scans=" + log + " --detections_out=" + dir_ + "/det.csv --summary --config=" + dir_ +
+                      "/r45.yaml",
+                  &err, out),
+              0)
+        << err;
+  }
   std::string dir_;
 };
 
@@ -137,16 +153,10 @@ TEST_F(DetectCliTest, SimulatedSceneGivesTheKnownReflectorsInTheLidarFrame) {
 }
 
 TEST_F(DetectCliTest, RealRecordingOneDetectionPerScanAtTheMeasuredRange) {
-  const std::string log = std::string(REFLO_SHARED_DIR) + "/real/hokuyo_ust30lx/logs/ref_909/scans.log";
-  struct stat st;
-  if (stat(log.c_str(), &st) != 0) GTEST_SKIP() << "shared/ real recordings not found (" << log << ")";
-  std::ofstream(dir_ + "/r45.yaml") << "extraction: {reflector_radius: 0.045}\n";
-  std::string err, out;
-  ASSERT_EQ(Run("detect --scans=" + log + " --detections_out=" + dir_ + "/det.csv --summary --config=" + dir_ +
-                    "/r45.yaml",
-                &err, &out),
-            0)
-      << err;
+  const std::string log = RealLog("ref_909");
+  if (log.empty()) GTEST_SKIP() << "shared/ real recordings not found (" << REFLO_SHARED_DIR << "/real)";
+  std::string out;
+  ASSERT_NO_FATAL_FAILURE(DetectWithTheMapsRadius(log, &out));
   int accepted = 0;
   double sum = 0.0;
   for (const auto& row : Rows(Slurp(dir_ + "/det.csv"))) {
@@ -163,16 +173,10 @@ TEST_F(DetectCliTest, RealRecordingOneDetectionPerScanAtTheMeasuredRange) {
 TEST_F(DetectCliTest, RealRecordingInsideMinRangeSaysWhereTheReflectorWent) {
   // The reflector's centre at 0.40 m: its near face (0.355 m) is inside the
   // default min_range (0.4 m), so nothing bright is a candidate.
-  const std::string log = std::string(REFLO_SHARED_DIR) + "/real/hokuyo_ust30lx/logs/bs_exp_400/scans.log";
-  struct stat st;
-  if (stat(log.c_str(), &st) != 0) GTEST_SKIP() << "shared/ real recordings not found (" << log << ")";
-  std::ofstream(dir_ + "/r45.yaml") << "extraction: {reflector_radius: 0.045}\n";
-  std::string err, out;
-  ASSERT_EQ(Run("detect --scans=" + log + " --detections_out=" + dir_ + "/det.csv --summary --config=" + dir_ +
-                    "/r45.yaml",
-                &err, &out),
-            0)
-      << err;
+  const std::string log = RealLog("bs_exp_400");
+  if (log.empty()) GTEST_SKIP() << "shared/ real recordings not found (" << REFLO_SHARED_DIR << "/real)";
+  std::string out;
+  ASSERT_NO_FATAL_FAILURE(DetectWithTheMapsRadius(log, &out));
   const size_t at = out.find("outside the range window [0.40, 30.0] m: ");
   ASSERT_NE(at, std::string::npos) << out;
   double intensity = 0.0, range = 0.0;
