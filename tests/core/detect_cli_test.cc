@@ -78,6 +78,15 @@ class DetectCliTest : public ::testing::Test {
               0)
         << err;
   }
+  // The summary's line on the returns that `window` ("[0.40, 30.0] m") hides:
+  // the brightest one's intensity and range.
+  static void BrightestHidden(const std::string& out, const std::string& window, double* intensity, double* range) {
+    const size_t at = out.find("outside the range window " + window + ": ");
+    ASSERT_NE(at, std::string::npos) << out;
+    const size_t brightest = out.find("the brightest ", at);
+    ASSERT_NE(brightest, std::string::npos) << out;
+    ASSERT_EQ(std::sscanf(out.c_str() + brightest, "the brightest %lf at %lf m", intensity, range), 2) << out;
+  }
   std::string dir_;
 };
 
@@ -141,12 +150,8 @@ TEST_F(DetectCliTest, SimulatedSceneGivesTheKnownReflectorsInTheLidarFrame) {
                 &err, &out),
             0)
       << err;
-  const size_t at = out.find("outside the range window [0.40, 9.0] m: ");
-  ASSERT_NE(at, std::string::npos) << out;
-  const size_t brightest = out.find("the brightest ", at);
-  ASSERT_NE(brightest, std::string::npos) << out;
   double intensity = 0.0, range = 0.0;
-  ASSERT_EQ(std::sscanf(out.c_str() + brightest, "the brightest %lf at %lf m", &intensity, &range), 2) << out;
+  ASSERT_NO_FATAL_FAILURE(BrightestHidden(out, "[0.40, 9.0] m", &intensity, &range));
   EXPECT_GE(intensity, 3000.0);
   EXPECT_GT(range, 9.0);
   EXPECT_LT(range, 12.0);
@@ -177,12 +182,8 @@ TEST_F(DetectCliTest, RealRecordingInsideMinRangeSaysWhereTheReflectorWent) {
   if (log.empty()) GTEST_SKIP() << "shared/ real recordings not found (" << REFLO_SHARED_DIR << "/real)";
   std::string out;
   ASSERT_NO_FATAL_FAILURE(DetectWithTheMapsRadius(log, &out));
-  const size_t at = out.find("outside the range window [0.40, 30.0] m: ");
-  ASSERT_NE(at, std::string::npos) << out;
   double intensity = 0.0, range = 0.0;
-  ASSERT_EQ(std::sscanf(out.c_str() + out.find("the brightest ", at), "the brightest %lf at %lf m", &intensity, &range),
-            2)
-      << out;
+  ASSERT_NO_FATAL_FAILURE(BrightestHidden(out, "[0.40, 30.0] m", &intensity, &range));
   // Measured: 12,434 at 0.361 m (the reflector peaks at 12-21k, the rest of
   // the scene at 2.4-3.4k).
   EXPECT_GT(intensity, 10000.0);
