@@ -21,6 +21,11 @@ cmake --build "$BUILD" -j"$JOBS" --target reflo_fuzzers
 # 35 % of its time in StackDepot::Put). With 4 frames the depot stays small;
 # detection is unchanged, and a finding's reproducer can be run again with
 # ASAN_OPTIONS unset for full stacks.
-export ASAN_OPTIONS="${ASAN_OPTIONS:-malloc_context_size=4}"
+# A damaged bag's LZ4 or BZ2 header makes the decompressor allocate up to 4 MB
+# per chunk. ASan hands the shadow of every freed large block back to the
+# kernel (above 64 KB by default) and faults it in again on the next one;
+# zeroing it in place instead cut 15,000 fuzz_bag runs from 70 s to 53-57 s.
+# It changes how the shadow is cleared, not what is checked.
+export ASAN_OPTIONS="${ASAN_OPTIONS:-malloc_context_size=4:clear_shadow_mmap_threshold=1000000000}"
 # One fuzzer per core: each is a single process.
 (cd "$BUILD" && ctest -L fuzz -R "${REFLO_FUZZ_FILTER:-.}" -j"$JOBS" --output-on-failure)
