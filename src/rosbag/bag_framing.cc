@@ -194,10 +194,24 @@ Status CheckChunk(Source* file, const Record& chunk, std::vector<uint32_t>* star
   return Status::Ok();
 }
 
+// rosbag_storage reads an index data or chunk info record's `count` entries,
+// not its data length, and then the next record from where it stopped: data
+// longer than the entries would make it take a header length from inside
+// this record (a 2.3 GB allocation, found by fuzz_bag).
+Status CheckEntries(const Record& r, const char* what, uint32_t entry_bytes, int64_t* count) {
+  *count = Number(r.header, "count", 4);
+  if (*count < 0) return Bad(r.at, std::string(what) + " without a 4-byte count");
+  if (static_cast<uint64_t>(*count) * entry_bytes != r.data_len) {
+    return Bad(r.at, std::string(what) + " of " + std::to_string(r.data_len) + " bytes is not its count (" +
+                         std::to_string(*count) + ") of " + std::to_string(entry_bytes) + "-byte entries");
+  }
+  return Status::Ok();
+}
+
 // An index data record lists (time, offset) per message of the chunk before it.
 Status CheckIndexData(Source* file, const Record& r, const std::vector<uint32_t>& chunk_starts) {
-  const int64_t count = Number(r.header, "count", 4);
-  if (count < 0 || static_cast<uint64_t>(count) * 12 > r.data_len) return Bad(r.at, "index count does not fit");
+  int64_t count = 0;
+  if (Status s = CheckEntries(r, "index data", 12, &count); !s.ok()) return s;
   std::vector<uint8_t> data(static_cast<size_t>(count) * 12);
   if (!file->Read(r.data_at, static_cast<uint32_t>(data.size()), data.data())) return Bad(r.at, "record cut off");
   for (int64_t k = 0; k < count; ++k) {
@@ -247,9 +261,12 @@ Status CheckBagFraming(const std::string& path) {
       case kOpIndexData:
         s = CheckIndexData(&src, r, chunk_starts);
         break;
-      case kOpChunkInfo:
+      case kOpChunkInfo: {
+        int64_t connections = 0;  // (connection, message count) pairs
+        s = CheckEntries(r, "chunk info", 8, &connections);
         seeks.emplace_back(at, Number(r.header, "chunk_pos", 8));
         break;
+      }
       case kOpConnection:
         s = CheckConnection(&src, r);
         break;

@@ -123,6 +123,37 @@ TEST_F(BagFramingTest, AMessageOffsetInsideARecordIsRefused) {
   EXPECT_NE(s.message().find("is not a record of its chunk"), std::string::npos) << s.message();
 }
 
+// rosbag_storage reads `count` entries and then the next record from there:
+// the fuzzer's bag had an index record of count 0 and 36 bytes of data, so the
+// next header length came from the entries (a 2.3 GB allocation).
+TEST_F(BagFramingTest, IndexDataLongerThanItsCountIsRefused) {
+  std::string b = bag_;
+  const size_t index = FindRecord(b, 0x04);
+  ASSERT_EQ(Get32(b, FieldValue(b, index, "count")), 3u);  // three messages per topic
+  Put32(&b, FieldValue(b, index, "count"), 0);
+  const Status s = Check(b);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidInput);
+  EXPECT_NE(s.message().find("byte " + std::to_string(index) +
+                             ": index data of 36 bytes is not its count (0) of 12-byte entries"),
+            std::string::npos)
+      << s.message();
+  EXPECT_FALSE(OpenBagScans(path_, "").ok());
+}
+
+TEST_F(BagFramingTest, AChunkInfoThatIsNotItsCountIsRefused) {
+  const size_t info = FindRecord(bag_, 0x06);
+  ASSERT_EQ(Get32(bag_, FieldValue(bag_, info, "count")), 2u);  // LaserScan and Odometry
+  for (uint32_t count : {1u, 3u}) {
+    std::string b = bag_;
+    Put32(&b, FieldValue(b, info, "count"), count);
+    const Status s = Check(b);
+    EXPECT_NE(s.message().find("byte " + std::to_string(info) + ": chunk info of 16 bytes is not its count (" +
+                               std::to_string(count) + ")"),
+              std::string::npos)
+        << s.message();
+  }
+}
+
 TEST_F(BagFramingTest, ACompressedChunkIsCheckedInside) {
   std::string b = Slurp(kLz4);
   const size_t chunk = FindRecord(b, 0x05);
