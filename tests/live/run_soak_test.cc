@@ -100,13 +100,16 @@ TEST(RunSoakTest, RunRecoversFromEveryDisconnectOfALoopingFakeAndStopsAtItsCount
   EXPECT_EQ(backwards, 0);
   // Localized again after every reconnect. Against a fake at full speed the
   // localizer takes only the newest of each burst of scans (measured 13-40 %
-  // of them processed: the vehicle jumps between them), so few per stretch:
-  // measured (6 runs) 14-339 localized, the least in the short last stretch;
-  // bound 5 (a stretch that never locks again has 0).
+  // of them processed: the vehicle jumps between them), so few per stretch,
+  // and fewer the busier the machine: measured (6 runs) 14-339 localized, the
+  // least in the short last stretch, but 5-40 there with four busy loops on
+  // the 2 cores (8 runs), where the bound was 5; a full `ctest -j2` beside a
+  // fuzzer failed this test once. A stretch that never locks again has 0:
+  // bound 1.
   ASSERT_EQ(processed.size(), 4u);
   for (size_t k = 0; k < processed.size(); ++k) {
     std::printf("stretch %zu: %d processed, %d localized\n", k, processed[k], localized[k]);
-    EXPECT_GE(localized[k], 5) << k;
+    EXPECT_GE(localized[k], 1) << k;
   }
 }
 
