@@ -22,6 +22,7 @@ constexpr size_t kMagicSize = sizeof(kMagic) - 1;
 // and is not read into memory.
 constexpr uint32_t kMaxHeaderBytes = 1u << 24;
 constexpr uint32_t kMaxChunkBytes = 1u << 28;
+constexpr int kOpMessageData = 0x02;
 constexpr int kOpIndexData = 0x04;
 constexpr int kOpFileHeader = 0x03;
 constexpr int kOpChunk = 0x05;
@@ -149,8 +150,9 @@ Status CheckConnection(Source* src, const Record& r) {
   return CheckFields(data.data(), r.data_len, r.data_at);
 }
 
-// The chunk's records, uncompressed; *starts: where each begins in it.
-Status CheckChunk(Source* file, const Record& chunk, std::vector<uint32_t>* starts) {
+// The chunk's records, uncompressed; *messages: where each message record
+// begins in it.
+Status CheckChunk(Source* file, const Record& chunk, std::vector<uint32_t>* messages) {
   uint32_t len = 0;
   const uint8_t* c = Field(chunk.header, "compression", &len);
   const std::string compression = c != nullptr ? std::string(reinterpret_cast<const char*>(c), len) : "";
@@ -179,7 +181,7 @@ Status CheckChunk(Source* file, const Record& chunk, std::vector<uint32_t>* star
   }
   if (out != static_cast<unsigned int>(size)) return Bad(chunk.at, "chunk is not the size its header says");
   MemorySource mem(data, out);
-  starts->clear();
+  messages->clear();
   for (uint64_t at = 0; at < out;) {
     Record r;
     if (Status s = ReadRecord(&mem, at, out, &r); !s.ok()) {
@@ -188,7 +190,7 @@ Status CheckChunk(Source* file, const Record& chunk, std::vector<uint32_t>* star
     if (r.op == kOpConnection) {
       if (Status s = CheckConnection(&mem, r); !s.ok()) return Bad(chunk.data_at, "in the chunk: " + s.message());
     }
-    starts->push_back(static_cast<uint32_t>(at));
+    if (r.op == kOpMessageData) messages->push_back(static_cast<uint32_t>(at));
     at = r.data_at + r.data_len;
   }
   return Status::Ok();
@@ -198,26 +200,28 @@ Status CheckChunk(Source* file, const Record& chunk, std::vector<uint32_t>* star
 // not its data length, and then the next record from where it stopped: data
 // longer than the entries would make it take a header length from inside
 // this record (a 2.3 GB allocation, found by fuzz_bag).
-Status CheckEntries(const Record& r, const char* what, uint32_t entry_bytes, int64_t* count) {
-  *count = Number(r.header, "count", 4);
-  if (*count < 0) return Bad(r.at, std::string(what) + " without a 4-byte count");
-  if (static_cast<uint64_t>(*count) * entry_bytes != r.data_len) {
+Status CheckEntries(const Record& r, const char* what, uint32_t entry_bytes) {
+  const int64_t count = Number(r.header, "count", 4);
+  if (count < 0) return Bad(r.at, std::string(what) + " without a 4-byte count");
+  if (static_cast<uint64_t>(count) * entry_bytes != r.data_len) {
     return Bad(r.at, std::string(what) + " of " + std::to_string(r.data_len) + " bytes is not its count (" +
-                         std::to_string(*count) + ") of " + std::to_string(entry_bytes) + "-byte entries");
+                         std::to_string(count) + ") of " + std::to_string(entry_bytes) + "-byte entries");
   }
   return Status::Ok();
 }
 
 // An index data record lists (time, offset) per message of the chunk before it.
-Status CheckIndexData(Source* file, const Record& r, const std::vector<uint32_t>& chunk_starts) {
-  int64_t count = 0;
-  if (Status s = CheckEntries(r, "index data", 12, &count); !s.ok()) return s;
+// rosbag_storage reads a message at each offset; at a connection record it
+// would skip the header but not the data, and read the data as a record.
+Status CheckIndexData(Source* file, const Record& r, const std::vector<uint32_t>& chunk_messages) {
+  if (Status s = CheckEntries(r, "index data", 12); !s.ok()) return s;
+  const int64_t count = Number(r.header, "count", 4);
   std::vector<uint8_t> data(static_cast<size_t>(count) * 12);
   if (!file->Read(r.data_at, static_cast<uint32_t>(data.size()), data.data())) return Bad(r.at, "record cut off");
   for (int64_t k = 0; k < count; ++k) {
     const uint32_t offset = LittleEndian32(data.data() + 12 * k + 8);
-    if (!std::binary_search(chunk_starts.begin(), chunk_starts.end(), offset)) {
-      return Bad(r.data_at + 12 * k, "message offset " + std::to_string(offset) + " is not a record of its chunk");
+    if (!std::binary_search(chunk_messages.begin(), chunk_messages.end(), offset)) {
+      return Bad(r.data_at + 12 * k, "message offset " + std::to_string(offset) + " is not a message of its chunk");
     }
   }
   return Status::Ok();
@@ -243,7 +247,7 @@ Status CheckBagFraming(const std::string& path) {
   std::vector<int> ops;
   std::vector<std::pair<uint64_t, int64_t>> seeks;  // (record, position it names)
   int64_t index_pos = -1, conn_count = 0, chunk_count = 0;
-  std::vector<uint32_t> chunk_starts;  // records of the last chunk
+  std::vector<uint32_t> chunk_messages;  // message records of the last chunk
   for (uint64_t at = kMagicSize; at < static_cast<uint64_t>(end);) {
     Record r;
     if (Status s = ReadRecord(&src, at, static_cast<uint64_t>(end), &r); !s.ok()) return s;
@@ -253,20 +257,19 @@ Status CheckBagFraming(const std::string& path) {
         index_pos = Number(r.header, "index_pos", 8);
         conn_count = Number(r.header, "conn_count", 4);
         chunk_count = Number(r.header, "chunk_count", 4);
-        seeks.emplace_back(at, index_pos);
+        // index_pos 0: unindexed, which rosbag_storage reports itself. Any other 0 is byte 0.
+        if (index_pos != 0) seeks.emplace_back(at, index_pos);
         break;
       case kOpChunk:
-        s = CheckChunk(&src, r, &chunk_starts);
+        s = CheckChunk(&src, r, &chunk_messages);
         break;
       case kOpIndexData:
-        s = CheckIndexData(&src, r, chunk_starts);
+        s = CheckIndexData(&src, r, chunk_messages);
         break;
-      case kOpChunkInfo: {
-        int64_t connections = 0;  // (connection, message count) pairs
-        s = CheckEntries(r, "chunk info", 8, &connections);
+      case kOpChunkInfo:
+        s = CheckEntries(r, "chunk info", 8);  // (connection, message count) pairs
         seeks.emplace_back(at, Number(r.header, "chunk_pos", 8));
         break;
-      }
       case kOpConnection:
         s = CheckConnection(&src, r);
         break;
@@ -280,7 +283,6 @@ Status CheckBagFraming(const std::string& path) {
   }
   // rosbag_storage seeks to these: each must be where a record starts.
   for (const auto& [record, position] : seeks) {
-    if (position == 0) continue;  // index_pos 0: unindexed, which rosbag_storage reports itself
     if (position < 0 || !std::binary_search(starts.begin(), starts.end(), static_cast<uint64_t>(position))) {
       return Bad(record, "points to byte " + std::to_string(position) + ", where no record starts");
     }

@@ -120,7 +120,32 @@ TEST_F(BagFramingTest, AMessageOffsetInsideARecordIsRefused) {
   const size_t data = index + 4 + Get32(b, index) + 4;
   Put32(&b, data + 8, Get32(b, data + 8) + 2);
   const Status s = Check(b);
-  EXPECT_NE(s.message().find("is not a record of its chunk"), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find("is not a message of its chunk"), std::string::npos) << s.message();
+}
+
+// A record, but a connection: rosbag_storage would read its data as the next record.
+TEST_F(BagFramingTest, AMessageOffsetAtAConnectionRecordIsRefused) {
+  std::string b = bag_;
+  const size_t index = FindRecord(b, 0x04);
+  const size_t data = index + 4 + Get32(b, index) + 4;
+  ASSERT_GT(Get32(b, data + 8), 0u);  // the chunk begins with the topic's connection record
+  Put32(&b, data + 8, 0);
+  const Status s = Check(b);
+  EXPECT_NE(s.message().find("message offset 0 is not a message of its chunk"), std::string::npos) << s.message();
+}
+
+// rosbag_storage seeks to a chunk info's chunk_pos; only the file header's
+// index_pos may be 0 (an unindexed bag). fuzz_bag: chunk_pos 0, a 2.3 GB header length.
+TEST_F(BagFramingTest, AChunkPositionOfZeroIsRefused) {
+  std::string b = bag_;
+  const size_t info = FindRecord(b, 0x06);
+  const size_t at = FieldValue(b, info, "chunk_pos");
+  Put32(&b, at, 0);
+  Put32(&b, at + 4, 0);
+  const Status s = Check(b);
+  EXPECT_NE(s.message().find("byte " + std::to_string(info) + ": points to byte 0, where no record starts"),
+            std::string::npos)
+      << s.message();
 }
 
 // rosbag_storage reads `count` entries and then the next record from there:
