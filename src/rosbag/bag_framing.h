@@ -8,10 +8,11 @@
 // framing only -- each record's header length, fields and data length, inside
 // every chunk (decompressed with bz2 / roslz4 as rosbag_storage does) and
 // connection record too -- and checks that every position rosbag_storage
-// seeks to (index, chunks, messages) is where a record starts, and that an
-// index data or chunk info record holds exactly the entries it counts (which
-// is all rosbag_storage reads of it). It decodes no message; rosbag_storage
-// still does all the reading.
+// seeks to (index, chunks) is where a record starts, every message offset
+// where a message record starts (only the file header's index_pos may be 0,
+// an unindexed bag), and that an index data or chunk info record holds
+// exactly the entries it counts (which is all rosbag_storage reads of it). It
+// decodes no message; rosbag_storage still does all the reading.
 #ifndef REFLO_SRC_ROSBAG_BAG_FRAMING_H_
 #define REFLO_SRC_ROSBAG_BAG_FRAMING_H_
 
