@@ -50,6 +50,9 @@ size_t FieldValue(const std::string& b, size_t record, const std::string& name) 
   return 0;
 }
 
+// The first byte of the data of the record at `record` (after its header and data length).
+size_t DataOf(const std::string& b, size_t record) { return record + 4 + Get32(b, record) + 4; }
+
 // The first top-level record whose op is `op`.
 size_t FindRecord(const std::string& b, char op) {
   for (size_t at = 13; at + 8 <= b.size();) {
@@ -117,7 +120,7 @@ TEST_F(BagFramingTest, MoreConnectionsCountedThanTheIndexHoldsIsRefused) {
 TEST_F(BagFramingTest, AMessageOffsetInsideARecordIsRefused) {
   std::string b = bag_;
   const size_t index = FindRecord(b, 0x04);  // index data: (time, offset) per message of the chunk before it
-  const size_t data = index + 4 + Get32(b, index) + 4;
+  const size_t data = DataOf(b, index);
   Put32(&b, data + 8, Get32(b, data + 8) + 2);
   const Status s = Check(b);
   EXPECT_NE(s.message().find("is not a message of its chunk"), std::string::npos) << s.message();
@@ -127,7 +130,7 @@ TEST_F(BagFramingTest, AMessageOffsetInsideARecordIsRefused) {
 TEST_F(BagFramingTest, AMessageOffsetAtAConnectionRecordIsRefused) {
   std::string b = bag_;
   const size_t index = FindRecord(b, 0x04);
-  const size_t data = index + 4 + Get32(b, index) + 4;
+  const size_t data = DataOf(b, index);
   ASSERT_GT(Get32(b, data + 8), 0u);  // the chunk begins with the topic's connection record
   Put32(&b, data + 8, 0);
   const Status s = Check(b);
@@ -182,7 +185,7 @@ TEST_F(BagFramingTest, AChunkInfoThatIsNotItsCountIsRefused) {
 TEST_F(BagFramingTest, ACompressedChunkIsCheckedInside) {
   std::string b = Slurp(kLz4);
   const size_t chunk = FindRecord(b, 0x05);
-  const size_t data = chunk + 4 + Get32(b, chunk) + 4;
+  const size_t data = DataOf(b, chunk);
   b[data + Get32(b, data - 4) / 2] ^= 0x5a;  // damage in the compressed stream
   const Status s = Check(b);
   EXPECT_EQ(s.code(), StatusCode::kInvalidInput);
