@@ -6,8 +6,23 @@
 #include <cmath>
 #include <cstdlib>
 
+#include <rosbag/bag.h>
+
 #include "fuzz_util.h"
 #include "reflo/rosbag/bag_input.h"
+
+// Every rosbag::Bag loads its encryptor plugin through pluginlib and unloads
+// it again when it goes: a dlopen, relocation, static initialisers, dlclose
+// and their munmaps for each bag, the same for any input, and the allocations
+// they leave behind made libFuzzer run a leak check after every input. A bag
+// that lives as long as the process keeps the plugin loaded (class_loader
+// counts its owners), so each input pays only for what it makes the adapter
+// and rosbag_storage do.
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  static rosbag::Bag* const keeps_the_plugin_loaded = new rosbag::Bag();
+  (void)keeps_the_plugin_loaded;
+  return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string& path = reflo::fuzz::InputPath("in.bag");
